@@ -1,0 +1,323 @@
+"""The SPH density estimate, equation (1) of the exercise: rho_i = sum_j m_j W(r_ij, h).
+
+Two implementations that must agree:
+
+* :func:`density` is the fast one. It sorts the particles once and visits pairs by their
+  distance in sorted order: offset k = 1, 2, ... pairs particle i with particle i + k, as long as
+  some pair is still inside the support. Each pair's kernel value is used twice (for rho_i and
+  rho_{i+k}; W is symmetric), the work is vectorised over whole blocks of particles, there is no
+  Python loop over particles, and the memory is bounded by the block size. Cost O(N log N) for
+  the sort plus O(N x neighbours) for the sums.
+* :func:`density_bruteforce` is equation (1) as written: for every i, sum over all j. O(N^2),
+  kept as the reference the fast version is tested against.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validation import as_masses, as_positions, as_positive_scalar
+from .kernels import M4, Kernel, ShapeFunction, get_kernel
+from .neighbours import sorted_order, support_reach
+from .particles import smoothing_length
+
+__all__ = ["DensitySweep", "density", "density_bruteforce", "sweep_eta"]
+
+BLOCK = 1 << 15
+"""Particles per block: the temporaries of one block (256 KiB each) stay in the CPU cache."""
+
+
+def density(
+    x: Any,
+    h: float,
+    m: Any = 1.0,
+    *,
+    kernel: Kernel | str = M4,
+    at: Any = None,
+) -> np.ndarray:
+    """SPH density :math:`\\rho_i = \\sum_j m_j W(|x_i - x_j|, h)` (exercise, equation 1).
+
+    The sum runs over the neighbours of i, the particles within the kernel's support (2h for
+    M4, the exercise's neighbour step), i itself included. With ``at`` the same sum is taken
+    at arbitrary points, which draws the continuous density field between the particles.
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, in any order.
+    h : float
+        Smoothing length, > 0 (for example from :func:`~sph_lib.smoothing_length`).
+    m : float or array_like, default 1.0
+        One mass for all particles, or one per particle; >= 0.
+    kernel : Kernel or str, default M4
+        Smoothing kernel W (equations 2 and 3 for M4), used with its 1D normalisation.
+    at : array_like, optional
+        Points at which to evaluate the density instead of at the particles.
+
+    Returns
+    -------
+    numpy.ndarray
+        The density at each particle (in the order of ``x``) or at each point of ``at``, in
+        mass per unit length. For ``uniform_positions(n)`` and mass 1 the interior value is n.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` or ``at`` holds NaN or inf, ``h`` is not a finite number > 0, ``m`` has the
+        wrong length or a negative mass, or the kernel is unknown.
+
+    See Also
+    --------
+    density_bruteforce : The same sum, written as equation (1) with a loop over i.
+
+    Examples
+    --------
+    >>> from sph_lib import smoothing_length, uniform_positions
+    >>> x = uniform_positions(100)
+    >>> round(float(density(x, smoothing_length(x, 2.0))[50]), 9)
+    100.0
+    """
+    x = as_positions(x, "x", minimum=1)
+    h = as_positive_scalar(h, "h")
+    masses = as_masses(m, x.size)
+    kernel = get_kernel(kernel)
+    targets = None if at is None else as_positions(at, "at", minimum=1)
+
+    order = sorted_order(x)
+    xs = x if order is None else x[order]
+    ms = masses if np.ndim(masses) == 0 or order is None else masses[order]
+    weight = kernel.normalisation(1) / h
+    scale = float(np.max(np.abs(xs)))
+
+    if targets is not None:
+        scale = max(scale, float(np.max(np.abs(targets))))
+        reach = support_reach(h, kernel, scale)
+        return weight * _sums_at_points(xs, ms, targets, 1.0 / h, kernel.shape, reach)
+
+    reach = support_reach(h, kernel, scale)
+    sums = weight * _sums_at_particles(xs, ms, 1.0 / h, kernel.shape, reach)
+    if order is None:
+        return sums
+    rho = np.empty_like(sums)
+    rho[order] = sums
+    return rho
+
+
+def _sums_at_particles(
+    xs: np.ndarray, ms: float | np.ndarray, inv_h: float, shape: ShapeFunction, reach: float
+) -> np.ndarray:
+    """sum_j m_j w(|x_i - x_j| / h) for sorted ``xs``, by offsets k in sorted order."""
+    n = xs.size
+    scalar_mass = np.ndim(ms) == 0
+    w_self = float(shape(np.zeros(1))[0])
+    sums = np.full(n, w_self) if scalar_mass else w_self * ms
+
+    for start in range(0, n, BLOCK):
+        stop = min(start + BLOCK, n)
+        active: np.ndarray | None = None  # switches to an index list once few pairs remain
+        for k in range(1, n - start):
+            if active is None:
+                end = min(stop, n - k)
+                gap = xs[start + k : end + k] - xs[start:end]
+                inside = gap <= reach
+                n_inside = int(np.count_nonzero(inside))
+                if n_inside == 0:
+                    break
+                w = shape(gap * inv_h)  # zero for pairs beyond the support
+                if scalar_mass:
+                    sums[start:end] += w
+                    sums[start + k : end + k] += w
+                else:
+                    sums[start:end] += ms[start + k : end + k] * w
+                    sums[start + k : end + k] += ms[start:end] * w
+                if 2 * n_inside < end - start:
+                    active = start + np.flatnonzero(inside)
+            else:
+                active = active[active + k < n]
+                gap = xs[active + k] - xs[active]
+                keep = gap <= reach
+                active = active[keep]
+                if active.size == 0:
+                    break
+                w = shape(gap[keep] * inv_h)
+                if scalar_mass:
+                    sums[active] += w  # indices are distinct for one k, so += is exact
+                    sums[active + k] += w
+                else:
+                    sums[active] += ms[active + k] * w
+                    sums[active + k] += ms[active] * w
+    return sums * ms if scalar_mass else sums
+
+
+def _sums_at_points(
+    xs: np.ndarray,
+    ms: float | np.ndarray,
+    targets: np.ndarray,
+    inv_h: float,
+    shape: ShapeFunction,
+    reach: float,
+) -> np.ndarray:
+    """sum_j m_j w(|t - x_j| / h) at each target t, over its searchsorted window of xs."""
+    scalar_mass = np.ndim(ms) == 0
+    sums = np.zeros(targets.size)
+    for start in range(0, targets.size, BLOCK):
+        t = targets[start : start + BLOCK]
+        first = np.searchsorted(xs, t - reach, side="left")
+        width = np.searchsorted(xs, t + reach, side="right") - first
+        active = np.flatnonzero(width > 0)
+        k = 0
+        while active.size:
+            j = first[active] + k
+            w = shape(np.abs(xs[j] - t[active]) * inv_h)
+            sums[start + active] += w if scalar_mass else ms[j] * w
+            k += 1
+            active = active[width[active] > k]
+    return sums * ms if scalar_mass else sums
+
+
+def density_bruteforce(
+    x: Any,
+    h: float,
+    m: Any = 1.0,
+    *,
+    kernel: Kernel | str = M4,
+    at: Any = None,
+) -> np.ndarray:
+    """Equation (1) as written: :math:`\\rho_i = \\sum_{j=1}^{N} m_j W(r_{ij}, h)`, O(N^2).
+
+    A loop over i; for each i the kernel is evaluated against all N particles (those beyond
+    2h contribute W = 0, so no neighbour search is needed). Slow, obviously correct, and the
+    reference :func:`density` is tested against.
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, in any order.
+    h : float
+        Smoothing length, > 0.
+    m : float or array_like, default 1.0
+        One mass for all particles, or one per particle; >= 0.
+    kernel : Kernel or str, default M4
+        Smoothing kernel W, 1D normalisation.
+    at : array_like, optional
+        Points at which to evaluate the density instead of at the particles.
+
+    Returns
+    -------
+    numpy.ndarray
+        The density at each particle or at each point of ``at``.
+
+    Raises
+    ------
+    ValueError
+        On the same bad input as :func:`density`.
+    """
+    x = as_positions(x, "x", minimum=1)
+    h = as_positive_scalar(h, "h")
+    masses = np.broadcast_to(as_masses(m, x.size), x.shape)
+    kernel = get_kernel(kernel)
+    targets = x if at is None else as_positions(at, "at", minimum=1)
+    rho = np.empty(targets.size)
+    for i, x_i in enumerate(targets):
+        r_ij = x_i - x  # equation (2): s = |r_ij| / h is formed inside the kernel
+        rho[i] = np.sum(masses * kernel(r_ij, h, dim=1))  # equation (1)
+    return rho
+
+
+@dataclass(frozen=True)
+class DensitySweep:
+    """Densities of one particle set for several values of eta (the exercise's Figure 1).
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Particle positions, ascending.
+    etas : tuple of float
+        The values of eta.
+    smoothing_lengths : tuple of float
+        The smoothing length h for each eta.
+    rho : numpy.ndarray
+        Densities, shape ``(len(x), len(etas))``: one column per eta.
+    kernel : Kernel
+        The kernel used.
+    mass : float
+        Mass of each particle.
+    """
+
+    x: np.ndarray
+    etas: tuple[float, ...]
+    smoothing_lengths: tuple[float, ...]
+    rho: np.ndarray
+    kernel: Kernel
+    mass: float = 1.0
+
+    @property
+    def n(self) -> int:
+        """Number of particles."""
+        return int(self.x.size)
+
+    def edge_and_interior(self) -> list[tuple[float, float, float, float]]:
+        """Return, per eta, ``(eta, h, rho at the first particle, rho at the middle one)``.
+
+        Returns
+        -------
+        list of tuple
+            One ``(eta, h, rho_edge, rho_interior)`` per eta; the middle particle is the one
+            nearest the centre of the particle set.
+        """
+        centre = 0.5 * (self.x[0] + self.x[-1])
+        middle = int(np.argmin(np.abs(self.x - centre)))
+        return [
+            (eta, h, float(self.rho[0, k]), float(self.rho[middle, k]))
+            for k, (eta, h) in enumerate(zip(self.etas, self.smoothing_lengths, strict=True))
+        ]
+
+
+def sweep_eta(
+    x: Any, etas: Iterable[float], m: float = 1.0, *, kernel: Kernel | str = M4
+) -> DensitySweep:
+    """Run the exercise for several eta: h from eta, then the density of every particle.
+
+    For each eta: :math:`h = \\eta\\, \\mathrm{MEAN}[\\mathrm{MIN}\\, r_{ij}]`, then
+    equation (1) with the kernel of equations (2) and (3).
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions (sorted into ascending order in the result).
+    etas : iterable of float
+        At least one value of eta, each > 0.
+    m : float, default 1.0
+        Mass of each particle, >= 0.
+    kernel : Kernel or str, default M4
+        Smoothing kernel.
+
+    Returns
+    -------
+    DensitySweep
+        Positions, eta, h and one density column per eta.
+
+    Raises
+    ------
+    ValueError
+        If ``etas`` is empty or on any bad input of :func:`smoothing_length` or :func:`density`.
+    """
+    x = np.sort(as_positions(x, "x", minimum=2))
+    eta_values: Sequence[float] = [as_positive_scalar(eta, "eta") for eta in etas]
+    if not eta_values:
+        raise ValueError("etas must hold at least one value of eta, got none")
+    mass = as_masses(m, x.size)
+    if np.ndim(mass) != 0:
+        raise ValueError(
+            f"m must be a single mass for a sweep, got an array of shape {np.shape(m)}"
+        )
+    kernel = get_kernel(kernel)
+    hs = tuple(smoothing_length(x, eta) for eta in eta_values)
+    rho = np.column_stack([density(x, h, mass, kernel=kernel) for h in hs])
+    return DensitySweep(
+        x=x, etas=tuple(eta_values), smoothing_lengths=hs, rho=rho, kernel=kernel, mass=float(mass)
+    )

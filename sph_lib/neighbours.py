@@ -1,0 +1,158 @@
+"""Neighbour search: which particles lie within the kernel's support of a point.
+
+The exercise defines particle j as a neighbour of i when :math:`|r_{ij}| \\le 2h` (section 1,
+"Determination of particles neighbours"); 2 is the support of the M4 kernel in units of h.
+
+Round-off at exactly 2h. On a lattice at integer eta, a neighbour sits at exactly 2h in exact
+arithmetic, but h and :math:`x_j - x_i` carry round-off of a few units in the last place, so a
+strict floating-point ``<=`` keeps or drops it by chance (for 11 lattice points with spacing 0.1
+and eta = 2, h comes out as 0.19999999999999993 and the neighbour at 4 spacings is dropped).
+This library decides on purpose: the support boundary is closed and tested with a tolerance of
+``ROUND_OFF * (R h + max|x|)``, with ``ROUND_OFF`` = 8 machine epsilons, so such a neighbour is
+always counted. The tolerance is a few 1e-15 in absolute terms, far below any particle spacing
+the library can resolve, and since :math:`W(2h) = 0` it changes neighbour counts, never densities.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._validation import as_positions, as_positive_scalar
+from .kernels import M4, Kernel, get_kernel
+
+__all__ = ["ROUND_OFF", "find_neighbours", "neighbour_counts", "sorted_order", "support_reach"]
+
+ROUND_OFF = 8.0 * np.finfo(float).eps
+"""Relative tolerance of the support test (see the module docstring)."""
+
+
+def support_reach(h: float, kernel: Kernel, scale: float) -> float:
+    """The largest :math:`|r|` counted as inside the support: :math:`R h` plus round-off.
+
+    Parameters
+    ----------
+    h : float
+        Smoothing length.
+    kernel : Kernel
+        Kernel whose support :math:`R` (in units of h) is used.
+    scale : float
+        Largest magnitude of the positions involved, which sets the round-off of a difference.
+
+    Returns
+    -------
+    float
+        ``R h + ROUND_OFF * (R h + scale)``.
+    """
+    radius = kernel.support * h
+    return radius + ROUND_OFF * (radius + scale)
+
+
+def sorted_order(x: np.ndarray) -> np.ndarray | None:
+    """Return the permutation that sorts ``x``, or ``None`` if ``x`` is already ascending.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        1D positions.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        ``argsort(x)``, skipped (``None``) when a single O(N) pass finds ``x`` sorted.
+    """
+    if x.size < 2 or bool(np.all(x[1:] >= x[:-1])):
+        return None
+    return np.argsort(x)
+
+
+def find_neighbours(x: Any, x0: float, h: float, *, kernel: Kernel | str = M4) -> np.ndarray:
+    """Indices j, ascending, of the particles with :math:`|x_j - x_0| \\le 2h`.
+
+    The exercise's neighbour step (section 1): the particles that contribute to the density
+    at ``x0`` in equation (1). For M4 the reach is 2h; for another kernel it is its support
+    R h. The boundary is closed and forgives round-off of a few units in the last place, so a
+    lattice neighbour at exactly 2h is included (see the module docstring).
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, in any order.
+    x0 : float
+        The point whose neighbours are wanted (often a particle's own position, which is then
+        its own neighbour).
+    h : float
+        Smoothing length, > 0.
+    kernel : Kernel or str, default M4
+        Kernel whose support sets the reach.
+
+    Returns
+    -------
+    numpy.ndarray
+        Integer indices into ``x``, ascending.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` or ``x0`` is not finite, ``x`` is empty, ``h`` is not > 0 or the kernel is unknown.
+
+    Examples
+    --------
+    >>> from sph_lib import smoothing_length, uniform_positions
+    >>> x = uniform_positions(10)
+    >>> find_neighbours(x, x[4], smoothing_length(x, 1.0))
+    array([2, 3, 4, 5, 6])
+    """
+    x = as_positions(x, "x", minimum=1)
+    if np.ndim(x0) != 0:
+        raise ValueError(f"x0 must be a single position, got an array of shape {np.shape(x0)}")
+    centre = float(as_positions(x0, "x0", minimum=1)[0])
+    h = as_positive_scalar(h, "h")
+    kernel = get_kernel(kernel)
+    reach = support_reach(h, kernel, max(float(np.max(np.abs(x))), abs(centre)))
+    return np.flatnonzero(np.abs(x - centre) <= reach)
+
+
+def neighbour_counts(x: Any, h: float, *, kernel: Kernel | str = M4) -> np.ndarray:
+    """Number of neighbours of every particle, itself included, in O(N log N).
+
+    Sorts the positions once and finds each particle's window of neighbours with two binary
+    searches (``numpy.searchsorted``); the count is the window's width. It agrees with
+    ``len(find_neighbours(x, x[i], h))`` for every i. Inside a lattice with spacing 1/n and
+    h = eta/n the count is :math:`2\\lfloor 2\\eta \\rfloor + 1`, so :math:`4\\eta + 1` at
+    integer eta.
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, in any order.
+    h : float
+        Smoothing length, > 0.
+    kernel : Kernel or str, default M4
+        Kernel whose support sets the reach.
+
+    Returns
+    -------
+    numpy.ndarray
+        One integer count per particle, in the order of ``x``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is not finite or empty, ``h`` is not > 0 or the kernel is unknown.
+    """
+    x = as_positions(x, "x", minimum=1)
+    h = as_positive_scalar(h, "h")
+    kernel = get_kernel(kernel)
+    order = sorted_order(x)
+    xs = x if order is None else x[order]
+    reach = support_reach(h, kernel, float(np.max(np.abs(xs))))
+    counts = np.searchsorted(xs, xs + reach, side="right") - np.searchsorted(
+        xs, xs - reach, side="left"
+    )
+    if order is None:
+        return counts
+    result = np.empty_like(counts)
+    result[order] = counts
+    return result

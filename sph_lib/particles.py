@@ -1,0 +1,116 @@
+"""Particle set-up: positions in (0, 1) and the exercise's smoothing length."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._validation import as_count, as_positions, as_positive_scalar
+
+__all__ = ["nearest_neighbour_distances", "smoothing_length", "uniform_positions"]
+
+
+def uniform_positions(n: int) -> np.ndarray:
+    """Return n evenly spaced positions in (0, 1): :math:`x_i = (i + 1/2)/n`.
+
+    The exercise asks for n evenly spaced particles between 0 and 1 but not at 0 or 1
+    (section 1, "Initialization of the particles"). Cell-centred positions have spacing
+    exactly 1/n, so with mass 1 each the interior density is n. (``linspace(0, 1, n + 2)[1:-1]``
+    has spacing 1/(n + 1) and gives n + 1.)
+
+    Parameters
+    ----------
+    n : int
+        Number of particles, >= 2.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``n`` positions, ascending, the first at 1/(2n) and the last at 1 - 1/(2n).
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not an integer >= 2.
+
+    Examples
+    --------
+    >>> uniform_positions(4)
+    array([0.125, 0.375, 0.625, 0.875])
+    """
+    n = as_count(n, "n", minimum=2)
+    return (np.arange(n, dtype=float) + 0.5) / n
+
+
+def nearest_neighbour_distances(x: Any) -> np.ndarray:
+    """Return :math:`\\min_{j \\ne i} |x_i - x_j|` for every particle i.
+
+    Sorting once makes this O(N log N): in sorted order the nearest other particle is the
+    left or the right neighbour.
+
+    Parameters
+    ----------
+    x : array_like
+        Positions, at least two, in any order.
+
+    Returns
+    -------
+    numpy.ndarray
+        The nearest-neighbour distance of each particle, in the order of ``x``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than two positions, or NaN or inf.
+    """
+    x = as_positions(x, "x", minimum=2)
+    order = np.argsort(x, kind="stable")
+    gaps = np.diff(x[order])
+    nearest = np.empty_like(x)
+    nearest[0] = gaps[0]
+    nearest[-1] = gaps[-1]
+    np.minimum(gaps[:-1], gaps[1:], out=nearest[1:-1])
+    result = np.empty_like(x)
+    result[order] = nearest
+    return result
+
+
+def smoothing_length(x: Any, eta: float) -> float:
+    """The exercise's smoothing length :math:`h = \\eta\\, \\mathrm{MEAN}[\\mathrm{MIN}\\, r_{ij}]`.
+
+    Section 1 of the exercise, "Determination of the smoothing length": one h for all
+    particles, eta times the mean over particles of the distance to the nearest other one.
+    For ``uniform_positions(n)`` this is eta / n.
+
+    Parameters
+    ----------
+    x : array_like
+        Positions, at least two distinct ones, in any order.
+    eta : float
+        Free parameter of order unity, > 0.
+
+    Returns
+    -------
+    float
+        The smoothing length h > 0.
+
+    Raises
+    ------
+    ValueError
+        If ``eta`` is not a finite number > 0, ``x`` holds NaN or inf or fewer than two
+        positions, or every particle sits on top of another one (h would be 0).
+
+    Examples
+    --------
+    >>> round(smoothing_length(uniform_positions(100), 1.2), 15)  # 1.2 * 0.01
+    0.012
+    """
+    eta = as_positive_scalar(eta, "eta")
+    mean_nearest = float(np.mean(nearest_neighbour_distances(x)))
+    if mean_nearest <= 0.0:
+        raise ValueError(
+            "x must contain at least two distinct positions with separate neighbours: every "
+            "particle coincides with another, so the mean nearest-neighbour distance and h are 0"
+        )
+    return eta * mean_nearest

@@ -1,0 +1,99 @@
+"""Code standards in the suite: ruff clean, numpydoc docstrings citing the exercise, type hints."""
+
+import inspect
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from numpydoc.validate import validate
+
+import sph_lib
+from sph_lib import cli
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PUBLIC = [
+    getattr(sph_lib, name)
+    for name in sph_lib.__all__
+    if inspect.isfunction(getattr(sph_lib, name)) or inspect.isclass(getattr(sph_lib, name))
+]
+PUBLIC_FUNCTIONS = [
+    *[f for f in PUBLIC if inspect.isfunction(f)],
+    sph_lib.Kernel.normalisation,
+    sph_lib.Kernel.__call__,
+    sph_lib.DensitySweep.edge_and_interior,
+    cli.main,
+    cli.build_parser,
+]
+
+# numpydoc checks that must pass: docstring present, a summary, every parameter documented
+# and no unknown ones, types and descriptions given, a Returns section for what returns.
+ENFORCED = {
+    "GL08",
+    "SS01",
+    "SS02",
+    "SS03",
+    "PR01",
+    "PR02",
+    "PR03",
+    "PR04",
+    "PR06",
+    "PR07",
+    "PR08",
+    "PR09",
+    "PR10",
+    "RT01",
+    "RT02",
+    "RT03",
+    "RT04",
+    "RT05",
+    "YD01",
+    "SA03",
+}
+
+
+def test_ruff_is_clean():
+    result = subprocess.run(
+        [sys.executable, "-m", "ruff", "check", "--no-cache", "."],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+@pytest.mark.parametrize("obj", PUBLIC_FUNCTIONS + PUBLIC, ids=lambda o: o.__qualname__)
+def test_numpydoc_docstrings(obj):
+    errors = validate(f"{obj.__module__}.{obj.__qualname__}")["errors"]
+    bad = [f"{code}: {message}" for code, message in errors if code in ENFORCED]
+    assert not bad, "\n".join(bad)
+
+
+EXERCISE_STEPS = {
+    "uniform_positions": r"section 1",
+    "smoothing_length": r"section 1",
+    "find_neighbours": r"section 1|equation \(1\)",
+    "cubic_spline": r"equations 2 and 3",
+    "density": r"equation 1",
+    "density_bruteforce": r"equation \(1\)",
+    "sweep_eta": r"equation \(1\)",
+}
+
+
+@pytest.mark.parametrize("name, citation", EXERCISE_STEPS.items())
+def test_docstrings_cite_the_exercise(name, citation):
+    assert re.search(citation, getattr(sph_lib, name).__doc__, flags=re.IGNORECASE)
+
+
+@pytest.mark.parametrize("function", PUBLIC_FUNCTIONS, ids=lambda f: f.__qualname__)
+def test_type_hints(function):
+    signature = inspect.signature(function)
+    missing = [
+        p
+        for p in signature.parameters
+        if p != "self" and signature.parameters[p].annotation is inspect.Parameter.empty
+    ]
+    assert not missing, f"{function.__qualname__}: parameters without a type hint: {missing}"
+    assert signature.return_annotation is not inspect.Signature.empty
