@@ -65,15 +65,20 @@ def nearest_neighbour_distances(x: Any) -> np.ndarray:
         If ``x`` holds fewer than two positions, or NaN or inf.
     """
     x = as_positions(x, "x", minimum=2)
-    order = np.argsort(x, kind="stable")
-    gaps = np.diff(x[order])
-    nearest = np.empty_like(x)
+    order = np.argsort(x)
+    result = np.empty_like(x)
+    result[order] = _nearest_in_sorted_order(x[order])
+    return result
+
+
+def _nearest_in_sorted_order(xs: np.ndarray) -> np.ndarray:
+    """Nearest-neighbour distances of ascending positions: the smaller of the two gaps."""
+    gaps = np.diff(xs)
+    nearest = np.empty_like(xs)
     nearest[0] = gaps[0]
     nearest[-1] = gaps[-1]
     np.minimum(gaps[:-1], gaps[1:], out=nearest[1:-1])
-    result = np.empty_like(x)
-    result[order] = nearest
-    return result
+    return nearest
 
 
 def smoothing_length(x: Any, eta: float) -> float:
@@ -107,7 +112,8 @@ def smoothing_length(x: Any, eta: float) -> float:
     0.012
     """
     eta = as_positive_scalar(eta, "eta")
-    mean_nearest = float(np.mean(nearest_neighbour_distances(x)))
+    xs = np.sort(as_positions(x, "x", minimum=2))  # the mean needs no per-particle order
+    mean_nearest = float(np.mean(_nearest_in_sorted_order(xs)))
     if mean_nearest <= 0.0:
         raise ValueError(
             "x must contain at least two distinct positions with separate neighbours: every "
