@@ -11,12 +11,12 @@ The exercise (Theoretical and Computational Star Formation, exercise 2) in libra
 * :func:`plot_density_sweep` draws the exercise's Figure 1.
 """
 
-from .density import DensitySweep, density, density_bruteforce, sweep_eta
+from .density import DensitySweep, EdgeZone, density, density_bruteforce, edge_zone, sweep_eta
 from .io import read_results, write_results
 from .kernels import M4, Kernel, cubic_spline, get_kernel
 from .neighbours import find_neighbours, neighbour_counts
 from .particles import nearest_neighbour_distances, smoothing_length, uniform_positions
-from .plotting import OKABE_ITO, plot_density_sweep
+from .plotting import OKABE_ITO, plot_density_sweep, use_course_style
 
 __version__ = "0.1.0"
 
@@ -24,11 +24,13 @@ __all__ = [
     "M4",
     "OKABE_ITO",
     "DensitySweep",
+    "EdgeZone",
     "Kernel",
     "__version__",
     "cubic_spline",
     "density",
     "density_bruteforce",
+    "edge_zone",
     "find_neighbours",
     "get_kernel",
     "nearest_neighbour_distances",
@@ -38,5 +40,6 @@ __all__ = [
     "smoothing_length",
     "sweep_eta",
     "uniform_positions",
+    "use_course_style",
     "write_results",
 ]

@@ -25,7 +25,7 @@ from .kernels import M4, Kernel, ShapeFunction, get_kernel
 from .neighbours import sorted_order, support_reach
 from .particles import smoothing_length
 
-__all__ = ["DensitySweep", "density", "density_bruteforce", "sweep_eta"]
+__all__ = ["DensitySweep", "EdgeZone", "density", "density_bruteforce", "edge_zone", "sweep_eta"]
 
 BLOCK = 1 << 15
 """Particles per block: the temporaries of one block (256 KiB each) stay in the CPU cache."""
@@ -320,4 +320,71 @@ def sweep_eta(
     rho = np.column_stack([density(x, h, mass, kernel=kernel) for h in hs])
     return DensitySweep(
         x=x, etas=tuple(eta_values), smoothing_lengths=hs, rho=rho, kernel=kernel, mass=float(mass)
+    )
+
+
+@dataclass(frozen=True)
+class EdgeZone:
+    """How deep and how far in the density deficit at the left edge of a lattice goes.
+
+    Parameters
+    ----------
+    depth : float
+        :math:`1 - \\rho_0 / \\rho_{\\rm mid}`: the fraction of the interior density the
+        first particle lacks.
+    affected : int
+        Number of particles, counted from the edge, whose density differs from the middle
+        particle's by more than the tolerance.
+    width : float
+        ``affected`` times the mean particle spacing: how far in the deficit reaches.
+    """
+
+    depth: float
+    affected: int
+    width: float
+
+
+def edge_zone(x: Any, rho: Any, *, tolerance: float = 1e-9) -> EdgeZone:
+    """Measure the edge deficit of equation (1) at the left end of a particle set.
+
+    The particles near x = 0 have no neighbours beyond the edge, so their sum in equation (1)
+    lacks terms (the exercise's first question). This counts them: a particle is affected when
+    its density differs from the middle particle's by more than ``tolerance`` (relative).
+    On a lattice with h = eta / n the affected particles are those with a missing neighbour
+    closer than 2h, which gives :math:`\\lceil 2\\eta - 1 \\rceil` of them.
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions (sorted here).
+    rho : array_like
+        Their densities, in the order of ``x``.
+    tolerance : float, default 1e-9
+        Relative difference from the middle particle that counts as affected, > 0.
+
+    Returns
+    -------
+    EdgeZone
+        Depth, number of affected particles and width of the deficit zone.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` and ``rho`` differ in length, hold NaN or inf, or ``tolerance`` is not > 0.
+    """
+    x = as_positions(x, "x", minimum=2)
+    rho = as_positions(rho, "rho", minimum=2)
+    if rho.shape != x.shape:
+        raise ValueError(f"rho must hold one density per particle ({x.size}), got {rho.size}")
+    tolerance = as_positive_scalar(tolerance, "tolerance")
+    order = np.argsort(x, kind="stable")
+    xs, values = x[order], rho[order]
+    middle = values[xs.size // 2]
+    if middle <= 0.0:
+        raise ValueError(f"rho of the middle particle must be > 0, got {float(middle)!r}")
+    differs = np.abs(values[: xs.size // 2] / middle - 1.0) > tolerance
+    affected = int(np.argmin(differs)) if not differs.all() else int(differs.size)
+    spacing = (xs[-1] - xs[0]) / (xs.size - 1)
+    return EdgeZone(
+        depth=float(1.0 - values[0] / middle), affected=affected, width=float(affected * spacing)
     )

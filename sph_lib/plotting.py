@@ -9,7 +9,7 @@ from .density import DensitySweep
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["LINE_STYLES", "MARKERS", "OKABE_ITO", "plot_density_sweep"]
+__all__ = ["LINE_STYLES", "MARKERS", "OKABE_ITO", "plot_density_sweep", "use_course_style"]
 
 OKABE_ITO = (
     "#0072B2",  # blue
@@ -27,6 +27,28 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
 """One marker per curve, so curves differ by more than colour alone."""
 
 LINE_STYLES = ("-", "--", "-.", ":")
+
+
+def use_course_style() -> None:
+    """Set matplotlib defaults for the course's figures: readable fonts, Okabe-Ito colours, grid."""
+    import matplotlib as mpl
+    from cycler import cycler
+
+    mpl.rcParams.update(
+        {
+            "figure.figsize": (8.0, 4.5),
+            "figure.dpi": 100,
+            "figure.constrained_layout.use": True,
+            "font.size": 12,
+            "axes.titlesize": 13,
+            "axes.labelsize": 12,
+            "legend.fontsize": 10,
+            "axes.grid": True,
+            "grid.alpha": 0.3,
+            "axes.prop_cycle": cycler(color=OKABE_ITO),
+            "lines.linewidth": 1.8,
+        }
+    )
 
 
 def plot_density_sweep(sweep: DensitySweep, ax: Axes | None = None) -> Axes:

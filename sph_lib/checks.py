@@ -1,0 +1,426 @@
+"""Self-checks for the notebooks' exercises.
+
+Each ``check_*`` function calls the student's function on many inputs and compares it with the
+library. Right: it prints one sentence starting "Correct:". Wrong: it raises
+:class:`CheckFailed`, an ``AssertionError`` (so autograders such as nbgrader count it) that
+Jupyter shows as one plain sentence: which input, what was expected, what came back. A student
+function that still raises ``NotImplementedError`` (the stub of the student edition) is not
+caught: that error is the message.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from .density import density, edge_zone
+from .kernels import M4
+from .neighbours import neighbour_counts
+from .particles import smoothing_length, uniform_positions
+
+__all__ = [
+    "CheckFailed",
+    "check_affected_count",
+    "check_density",
+    "check_density_field",
+    "check_edge_ratio",
+    "check_kernel",
+    "check_lattice_count",
+    "check_neighbours",
+    "check_normalisation",
+    "check_positions",
+    "check_smoothing_length",
+]
+
+
+class CheckFailed(AssertionError):
+    """The answer to an exercise is not right yet; the message says where."""
+
+    def _render_traceback_(self) -> list[str]:
+        # IPython shows this instead of a traceback: the sentence is the whole message
+        return [f"Not yet: {self}"]
+
+
+def _call(function: Callable[..., Any], *args: Any) -> Any:
+    """Call the student's function; turn any error but NotImplementedError into one sentence."""
+    try:
+        return function(*args)
+    except NotImplementedError:
+        raise
+    except Exception as error:  # the student's code may fail in any way: report it plainly
+        shown = ", ".join(_short(a) for a in args)
+        raise CheckFailed(
+            f"{function.__name__}({shown}) raised {type(error).__name__}: {error}"
+        ) from error
+
+
+def _short(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        return f"<array of {value.size}>" if value.size > 4 else np.array2string(value, precision=4)
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return repr(value)
+
+
+def _as_float_array(function: Callable[..., Any], result: Any, call: str) -> np.ndarray:
+    try:
+        return np.asarray(result, dtype=float)
+    except (TypeError, ValueError):
+        raise CheckFailed(f"{call} returned {result!r}, which is not an array of numbers") from None
+
+
+def _passed(sentence: str) -> None:
+    print(f"Correct: {sentence}")
+
+
+def _random_positions(rng: np.random.Generator, n: int) -> np.ndarray:
+    return rng.permutation(rng.random(n))
+
+
+def check_positions(my_positions: Callable[[int], Any]) -> None:
+    """Check ``my_positions(n)``: n evenly spaced positions in (0, 1), spacing 1/n.
+
+    Parameters
+    ----------
+    my_positions : callable
+        The student's function of n.
+
+    Raises
+    ------
+    CheckFailed
+        If it returns the wrong number of positions or wrong values.
+    """
+    sizes = (2, 3, 7, 10, 100, 1001)
+    for n in sizes:
+        call = f"{my_positions.__name__}({n})"
+        got = _as_float_array(my_positions, _call(my_positions, n), call)
+        expected = uniform_positions(n)
+        if got.shape != expected.shape:
+            raise CheckFailed(f"{call} returned {got.size} position(s); expected {n}")
+        if got[0] <= 0.0 or got[-1] >= 1.0:
+            raise CheckFailed(
+                f"{call} puts a particle at {got[0]:.6g} and one at {got[-1]:.6g}: "
+                "they must lie strictly inside (0, 1)"
+            )
+        bad = np.flatnonzero(~np.isclose(np.sort(got), expected, rtol=1e-12, atol=0))
+        if bad.size:
+            k = int(bad[0])
+            raise CheckFailed(
+                f"{call}: position {k} is {np.sort(got)[k]:.10g}; expected (k + 1/2)/n = "
+                f"{expected[k]:.10g} (spacing 1/n, so that the interior density is n)"
+            )
+    _passed(f"the positions are (i + 1/2)/n for n = {', '.join(map(str, sizes))}.")
+
+
+def check_smoothing_length(my_smoothing_length: Callable[[Any, float], Any]) -> None:
+    """Check ``my_smoothing_length(x, eta)`` against eta * MEAN_i MIN_j |x_i - x_j|.
+
+    Parameters
+    ----------
+    my_smoothing_length : callable
+        The student's function of positions and eta.
+
+    Raises
+    ------
+    CheckFailed
+        If a value differs from the library's by more than 1e-9 relative.
+    """
+    rng = np.random.default_rng(2022)
+    cases = [(uniform_positions(10), 1.2), (uniform_positions(100), 1.0)]
+    cases += [
+        (_random_positions(rng, int(rng.integers(2, 60))), float(rng.uniform(0.5, 3)))
+        for _ in range(20)
+    ]
+    for x, eta in cases:
+        call = f"{my_smoothing_length.__name__}({_short(x)}, {eta:.4g})"
+        got = _call(my_smoothing_length, x.copy(), eta)
+        expected = smoothing_length(x, eta)
+        if not (np.ndim(got) == 0 and math.isclose(float(got), expected, rel_tol=1e-9)):
+            hint = ""
+            if np.ndim(got) == 0 and math.isclose(
+                float(got), eta * np.mean(np.diff(np.sort(x))), rel_tol=1e-9
+            ):
+                hint = " (that is eta times the mean gap to the right-hand neighbour; use each "
+                hint += "particle's nearest neighbour on either side)"
+            raise CheckFailed(f"{call} returned {got!r}; expected {expected:.10g}{hint}")
+    _passed(f"h matches eta * MEAN[MIN r_ij] on {len(cases)} particle sets, sorted and unsorted.")
+
+
+def check_kernel(my_kernel: Callable[[float, float], Any]) -> None:
+    """Check ``my_kernel(r, h)``: the 1D M4 kernel W(r, h) of equations (2) and (3).
+
+    Parameters
+    ----------
+    my_kernel : callable
+        The student's W(r, h) for one separation r (an array may also work).
+
+    Raises
+    ------
+    CheckFailed
+        At the first (r, h) where it differs from the library, saying how.
+    """
+    checked = 0
+    for h in (0.1, 0.5, 1.0, 3.0):
+        for q in (0.0, 0.25, 0.5, 0.99, 1.0, 1.01, 1.5, 1.99, 2.0, 2.5, 4.0):
+            for sign in (1.0, -1.0):
+                r = sign * q * h
+                call = f"{my_kernel.__name__}({r:.6g}, {h:g})"
+                got = _as_float_array(my_kernel, _call(my_kernel, r, h), call)
+                expected = float(M4(r, h))
+                checked += 1
+                if got.size == 1 and math.isclose(
+                    float(got), expected, rel_tol=1e-9, abs_tol=1e-12
+                ):
+                    continue
+                value = float(got) if got.size == 1 else float("nan")
+                shape = float(M4.shape(np.array(q)))
+                if expected and math.isclose(
+                    value, expected * 3 / (2 * math.pi * h**2), rel_tol=1e-6
+                ):
+                    reason = (
+                        "that is the exercise's prefactor 1/(pi h^3), the 3D constant; "
+                        "in 1D it is 2/(3h)"
+                    )
+                elif shape and math.isclose(value, shape, rel_tol=1e-9):
+                    reason = "that is w(q) without the normalisation 2/(3h)"
+                elif sign < 0 and math.isclose(
+                    float(_call(my_kernel, -r, h)), expected, rel_tol=1e-9
+                ):
+                    reason = "W must depend on |r|: use s = |r_ij| / h"
+                else:
+                    piece = "q <= 1" if q <= 1 else "1 <= q <= 2" if q <= 2 else "q > 2"
+                    reason = f"q = |r|/h = {q:g} is in the piece for {piece} of equation (3)"
+                raise CheckFailed(f"{call} returned {value:.8g}; expected {expected:.8g}: {reason}")
+    _passed(f"your kernel matches the 1D M4 W(r, h) at {checked} separations, h from 0.1 to 3.")
+
+
+def check_normalisation(my_normalisation: Callable[[int], Any]) -> None:
+    """Check ``my_normalisation(dim)``: the constant sigma_d for d = 1, 2, 3.
+
+    Parameters
+    ----------
+    my_normalisation : callable
+        The student's function of the dimension.
+
+    Raises
+    ------
+    CheckFailed
+        If a constant is off by more than 1e-6 relative.
+    """
+    for dim, text in M4.normalisation_text.items():
+        call = f"{my_normalisation.__name__}({dim})"
+        got = _call(my_normalisation, dim)
+        expected = M4.normalisation(dim)
+        if np.ndim(got) != 0 or not math.isclose(float(got), expected, rel_tol=1e-6):
+            raise CheckFailed(
+                f"{call} returned {got!r}; expected sigma_{dim} = {text} = {expected:.8g}"
+            )
+    _passed("sigma_1 = 2/3, sigma_2 = 10/(7 pi) and sigma_3 = 1/pi, to 1e-6.")
+
+
+def check_neighbours(my_neighbours: Callable[[Any, float, float], Any]) -> None:
+    """Check ``my_neighbours(x, x0, h)``: the indices j with |x_j - x0| <= 2h.
+
+    A particle within 1e-9 h of the boundary 2h may be counted either way (round-off).
+
+    Parameters
+    ----------
+    my_neighbours : callable
+        The student's neighbour search.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the first particle that is missing or wrongly included.
+    """
+    rng = np.random.default_rng(7)
+    trials = 0
+    for _ in range(15):
+        x = _random_positions(rng, int(rng.integers(5, 80)))
+        h = smoothing_length(x, float(rng.uniform(0.8, 3.0)))
+        for x0 in (*x[rng.integers(0, x.size, 3)], float(rng.random())):
+            trials += 1
+            call = f"{my_neighbours.__name__}(<{x.size} positions>, {x0:.6g}, {h:.6g})"
+            result = _call(my_neighbours, x.copy(), float(x0), h)
+            try:
+                got = {int(j) for j in result}
+            except (TypeError, ValueError):
+                raise CheckFailed(f"{call} returned {result!r}, not a list of indices") from None
+            distance = np.abs(x - x0)
+            inside = set(np.flatnonzero(distance < 2 * h * (1 - 1e-9)).tolist())
+            either = set(np.flatnonzero(np.abs(distance - 2 * h) <= 2e-9 * h).tolist())
+            missing, extra = inside - got, got - inside - either
+            if missing:
+                j = min(missing)
+                raise CheckFailed(
+                    f"{call} misses particle {j} at |r| = {distance[j]:.6g} <= 2h = {2 * h:.6g}"
+                )
+            if extra:
+                j = min(extra)
+                where = (
+                    f"at |r| = {distance[j]:.6g} > 2h = {2 * h:.6g}"
+                    if j < x.size
+                    else "(no such index)"
+                )
+                raise CheckFailed(f"{call} includes particle {j} {where}")
+    _passed(f"your search finds exactly the particles within 2h in {trials} searches.")
+
+
+def check_lattice_count(my_lattice_count: Callable[[float], Any]) -> None:
+    """Check ``my_lattice_count(eta)``: the neighbours (self included) inside a lattice.
+
+    Parameters
+    ----------
+    my_lattice_count : callable
+        The student's formula in eta.
+
+    Raises
+    ------
+    CheckFailed
+        At the first eta where the formula disagrees with a count on a lattice.
+    """
+    x = uniform_positions(400)
+    etas = (0.3, 0.5, 0.7, 0.8, 1.0, 1.2, 1.5, 1.75, 2.0, 2.2, 2.5, 3.0, 4.0)
+    for eta in etas:
+        counted = int(neighbour_counts(x, smoothing_length(x, eta))[200])
+        got = _call(my_lattice_count, eta)
+        if np.ndim(got) != 0 or float(got) != counted:
+            raise CheckFailed(
+                f"{my_lattice_count.__name__}({eta:g}) returned {got!r}; a lattice particle has "
+                f"{counted} neighbours within 2h at eta = {eta:g}, itself included"
+            )
+    _passed(f"your formula gives the lattice neighbour count for all {len(etas)} values of eta.")
+
+
+def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
+    """Check ``my_density(x, h, m)``: equation (1) at every particle.
+
+    Parameters
+    ----------
+    my_density : callable
+        The student's density function.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the first particle where it differs from the library by more than 1e-9.
+    """
+    rng = np.random.default_rng(11)
+    lattice = uniform_positions(50)
+    cases = [(lattice, smoothing_length(lattice, 1.2), np.ones(50))]
+    for _ in range(8):
+        x = _random_positions(rng, int(rng.integers(2, 70)))
+        cases.append(
+            (x, smoothing_length(x, float(rng.uniform(0.8, 3))), rng.uniform(0.1, 2, x.size))
+        )
+    for x, h, m in cases:
+        call = f"{my_density.__name__}(<{x.size} positions>, {h:.6g}, <{x.size} masses>)"
+        got = _as_float_array(my_density, _call(my_density, x.copy(), h, m.copy()), call)
+        expected = density(x, h, m)
+        if got.shape != expected.shape:
+            raise CheckFailed(
+                f"{call} returned {got.size} values; expected one per particle, {x.size}"
+            )
+        bad = np.flatnonzero(~np.isclose(got, expected, rtol=1e-9, atol=0))
+        if bad.size:
+            i = int(bad[0])
+            self_term = m[i] * float(M4(0.0, h))
+            hint = ""
+            if math.isclose(got[i], expected[i] - self_term, rel_tol=1e-9):
+                hint = ": the j = i term is missing (a particle is its own neighbour)"
+            raise CheckFailed(f"{call}: rho[{i}] is {got[i]:.8g}; expected {expected[i]:.8g}{hint}")
+    _passed(f"your density matches equation (1) on {len(cases)} particle sets with unequal masses.")
+
+
+def check_density_field(my_density_field: Callable[[Any, float, Any], Any]) -> None:
+    """Check ``my_density_field(x, h, at)``: equation (1) at arbitrary points ``at``.
+
+    Parameters
+    ----------
+    my_density_field : callable
+        The student's function of positions, h and evaluation points.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the first point where it differs from the library by more than 1e-9.
+    """
+    rng = np.random.default_rng(13)
+    for _ in range(6):
+        x = _random_positions(rng, int(rng.integers(2, 60)))
+        h = smoothing_length(x, float(rng.uniform(0.8, 3)))
+        at = np.sort(rng.uniform(-0.1, 1.1, 40))
+        call = f"{my_density_field.__name__}(<{x.size} positions>, {h:.6g}, <{at.size} points>)"
+        got = _as_float_array(
+            my_density_field, _call(my_density_field, x.copy(), h, at.copy()), call
+        )
+        expected = density(x, h, at=at)
+        if got.shape != expected.shape:
+            raise CheckFailed(
+                f"{call} returned {got.size} values; expected one per point, {at.size}"
+            )
+        bad = np.flatnonzero(~np.isclose(got, expected, rtol=1e-9, atol=1e-12))
+        if bad.size:
+            k = int(bad[0])
+            raise CheckFailed(
+                f"{call}: at x = {at[k]:.6g} got {got[k]:.8g}; expected {expected[k]:.8g}"
+            )
+    _passed("your density field matches equation (1) at 240 points, inside and outside (0, 1).")
+
+
+def check_edge_ratio(my_edge_ratio: Callable[[int, float], Any]) -> None:
+    """Check ``my_edge_ratio(n, eta)``: rho of the first particle over rho of the middle one.
+
+    Parameters
+    ----------
+    my_edge_ratio : callable
+        The student's function of n and eta.
+
+    Raises
+    ------
+    CheckFailed
+        At the first (n, eta) where it differs from the library by more than 1e-6.
+    """
+    cases = [(100, 1.0), (100, 1.2), (100, 2.0), (50, 3.0), (400, 0.7), (1000, 1.5)]
+    for n, eta in cases:
+        x = uniform_positions(n)
+        rho = density(x, smoothing_length(x, eta))
+        expected = rho[0] / rho[n // 2]
+        got = _call(my_edge_ratio, n, eta)
+        if np.ndim(got) != 0 or not math.isclose(float(got), expected, rel_tol=1e-6):
+            raise CheckFailed(
+                f"{my_edge_ratio.__name__}({n}, {eta:g}) returned {got!r}; expected {expected:.6f}"
+            )
+    _passed(f"your edge / interior ratio is right for {len(cases)} pairs of n and eta.")
+
+
+def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
+    """Check ``my_affected_count(eta)``: how many particles at an edge feel the edge.
+
+    The reference is measured: on a 200-particle lattice, the particles at the left edge whose
+    density differs from the middle particle's (:func:`~sph_lib.density.edge_zone`).
+
+    Parameters
+    ----------
+    my_affected_count : callable
+        The student's prediction as a function of eta.
+
+    Raises
+    ------
+    CheckFailed
+        At the first eta where the prediction disagrees with the measurement.
+    """
+    x = uniform_positions(200)
+    etas = (0.5, 0.7, 1.0, 1.2, 1.5, 2.0, 2.3, 2.5, 3.0, 4.0)
+    for eta in etas:
+        measured = edge_zone(x, density(x, smoothing_length(x, eta))).affected
+        got = _call(my_affected_count, eta)
+        if np.ndim(got) != 0 or float(got) != measured:
+            raise CheckFailed(
+                f"{my_affected_count.__name__}({eta:g}) returned {got!r}; at eta = {eta:g}, "
+                f"{measured} particle(s) at each edge have a density that differs from the interior"
+            )
+    _passed(f"your prediction matches the measured edge zone for all {len(etas)} values of eta.")

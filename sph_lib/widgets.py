@@ -1,0 +1,438 @@
+"""Slider explorers for the notebooks: a figure drawn once, redrawn in place by ipywidgets.
+
+Every explorer is an :class:`Explorer`: a matplotlib figure built once with its artists, a row
+of sliders, and an update function that changes the artists' data (never building a new figure)
+and returns a status line. The static parts (axes, ticks, labels, legend) are drawn once and
+kept as a background; an update restores it and draws only the artists that changed (blitting),
+then the picture goes as PNG into an ``ipywidgets.Image``. So it is swapped in place: no
+flicker, no pile of figures, a few tens of milliseconds per update, and it survives HTML export
+as widget state. Sliders use ``continuous_update=False``: the plot follows each step of the keys
+and each release of the mouse, so a drag cannot queue up a backlog of redraws.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import ipywidgets as widgets
+import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
+from PIL import Image
+
+from .density import density, edge_zone
+from .kernels import M4
+from .neighbours import find_neighbours
+from .particles import nearest_neighbour_distances, smoothing_length, uniform_positions
+from .plotting import OKABE_ITO
+
+__all__ = [
+    "DENSITY_N_OPTIONS",
+    "Explorer",
+    "density_explorer",
+    "kernel_explorer",
+    "particles_explorer",
+]
+
+DENSITY_N_OPTIONS = (10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10_000)
+"""Values of n offered by the density explorer's slider."""
+
+_SLIDER_STYLE = {"description_width": "initial"}
+
+
+class Explorer:
+    """A figure and its sliders; moving a slider redraws the figure in place.
+
+    Parameters
+    ----------
+    title : str
+        What the explorer shows; also its plain-text representation.
+    figure : matplotlib.figure.Figure
+        The figure, built once, with the artists that ``update`` changes.
+    controls : Mapping[str, ipywidgets.ValueWidget]
+        The sliders, by the name of the argument of ``update`` they set.
+    update : callable
+        ``update(**values) -> str``: changes the artists for the controls' values and returns
+        a status line (HTML) shown under the figure.
+    dynamic : sequence of matplotlib.artist.Artist
+        The artists ``update`` changes; everything else is drawn once, as the background.
+    dpi : int, default 100
+        Resolution of the rendered picture.
+    """
+
+    def __init__(
+        self,
+        title: str,
+        figure: Figure,
+        controls: Mapping[str, widgets.ValueWidget],
+        update: Callable[..., str],
+        dynamic: Sequence[Artist],
+        dpi: int = 100,
+    ) -> None:
+        self.title = title
+        self.figure = figure
+        self.controls = dict(controls)
+        self.dpi = dpi
+        self._update = update
+        self._dynamic = list(dynamic)
+        self._busy = False
+        figure.set_dpi(dpi)
+        for artist in self._dynamic:
+            artist.set_animated(True)  # left out of the full draw: drawn per update
+        self._canvas = FigureCanvasAgg(figure)
+        self._canvas.draw()  # the background: axes, ticks, labels, legend, layout
+        self._background = self._canvas.copy_from_bbox(figure.bbox)
+        figure.set_layout_engine("none")  # keep the layout the background was drawn with
+        width = int(figure.get_figwidth() * dpi)
+        self.image = widgets.Image(format="png", layout=widgets.Layout(max_width=f"{width}px"))
+        self.status = widgets.HTML()
+        self.widget = widgets.VBox(
+            [widgets.HBox(list(self.controls.values())), self.image, self.status]
+        )
+        self.last_compute_seconds = 0.0
+        self.last_render_seconds = 0.0
+        for control in self.controls.values():
+            control.observe(self._on_change, names="value")
+        self.refresh()
+
+    def values(self) -> dict[str, Any]:
+        """Return the current value of every control.
+
+        Returns
+        -------
+        dict
+            Control name to value.
+        """
+        return {name: control.value for name, control in self.controls.items()}
+
+    def refresh(self) -> None:
+        """Recompute and redraw for the controls' current values."""
+        self._busy = True  # an update may adjust a control (a slider's max); do not recurse
+        try:
+            start = time.perf_counter()
+            text = self._update(**self.values())
+            computed = time.perf_counter()
+            png = self.render()
+            self.last_compute_seconds = computed - start
+            self.last_render_seconds = time.perf_counter() - computed
+        finally:
+            self._busy = False
+        self.image.value = png
+        self.status.value = text
+
+    def render(self) -> bytes:
+        """Draw the changed artists over the background and return the picture as PNG.
+
+        Returns
+        -------
+        bytes
+            The PNG file's bytes.
+        """
+        self._canvas.restore_region(self._background)
+        for artist in self._dynamic:
+            self.figure.draw_artist(artist)
+        pixels = np.asarray(self._canvas.buffer_rgba())
+        buffer = io.BytesIO()
+        Image.fromarray(pixels[..., :3]).save(buffer, format="png", compress_level=1)
+        return buffer.getvalue()
+
+    def set(self, **values: Any) -> None:
+        """Move several controls at once and redraw once, as a script or a test would.
+
+        Parameters
+        ----------
+        **values
+            Control name to new value.
+
+        Raises
+        ------
+        ValueError
+            If a name is not one of the controls.
+        """
+        unknown = sorted(set(values) - set(self.controls))
+        if unknown:
+            raise ValueError(f"controls must be among {sorted(self.controls)}, got {unknown}")
+        self._busy = True
+        try:
+            for name, value in values.items():
+                self.controls[name].value = value
+        finally:
+            self._busy = False
+        self.refresh()
+
+    def _on_change(self, _change: Mapping[str, Any]) -> None:
+        if not self._busy:
+            self.refresh()
+
+    def _repr_mimebundle_(self, **kwargs: Any) -> dict[str, Any]:
+        bundle = self.widget._repr_mimebundle_(**kwargs)
+        # a short, stable text instead of the widget tree's repr, so saved outputs compare
+        bundle["text/plain"] = f"{self.title} (sliders: {', '.join(self.controls)})"
+        return bundle
+
+    def __repr__(self) -> str:
+        return f"<Explorer: {self.title}>"
+
+
+def _int_slider(name: str, value: int, low: int, high: int) -> widgets.IntSlider:
+    return widgets.IntSlider(
+        value=value,
+        min=low,
+        max=high,
+        description=name,
+        continuous_update=False,
+        style=_SLIDER_STYLE,
+    )
+
+
+def _float_slider(
+    name: str, value: float, low: float, high: float, step: float
+) -> widgets.FloatSlider:
+    return widgets.FloatSlider(
+        value=value,
+        min=low,
+        max=high,
+        step=step,
+        description=name,
+        readout_format=".2f",
+        continuous_update=False,
+        style=_SLIDER_STYLE,
+    )
+
+
+def _style_axes(ax: Any, title: str, xlabel: str, ylabel: str) -> None:
+    ax.set_title(title, fontsize=13)
+    ax.set_xlabel(xlabel, fontsize=12)
+    ax.set_ylabel(ylabel, fontsize=12)
+    ax.tick_params(labelsize=11)
+    ax.grid(alpha=0.3)
+
+
+def particles_explorer(
+    n: int = 20, eta: float = 1.2, particle: int | None = None, *, show_neighbours: bool = False
+) -> Explorer:
+    """Particles in (0, 1), one of them picked, its kernel and its 2h reach (notebooks 01, 03).
+
+    Sliders for n, eta and the picked particle. The figure shows the particles, the picked
+    one's kernel :math:`W(|x - x_i|, h) / W(0, h)` and the band :math:`|x - x_i| \\leq 2h` of
+    the exercise's neighbour search; with ``show_neighbours`` the neighbours are highlighted
+    with their kernel weights and counted (:math:`2\\lfloor 2\\eta\\rfloor + 1` inside a lattice).
+
+    Parameters
+    ----------
+    n : int, default 20
+        Initial number of particles (slider 2 to 60).
+    eta : float, default 1.2
+        Initial eta (slider 0.3 to 3).
+    particle : int, optional
+        Initial picked particle; the middle one by default.
+    show_neighbours : bool, default False
+        Highlight and count the neighbours of the picked particle.
+
+    Returns
+    -------
+    Explorer
+        Display it in a notebook cell.
+    """
+    controls = {
+        "n": _int_slider("n", n, 2, 60),
+        "eta": _float_slider("eta", eta, 0.3, 3.0, 0.05),
+        "particle": _int_slider("particle i", n // 2 if particle is None else particle, 0, n - 1),
+    }
+    figure = Figure(figsize=(9.5, 3.8), layout="constrained")
+    ax = figure.add_subplot()
+    span = ax.axvspan(0, 0, color=OKABE_ITO[5], alpha=0.18, label="reach $|x - x_i| \\leq 2h$")
+    (kernel_line,) = ax.plot(
+        [], [], color=OKABE_ITO[0], lw=2, label="$W(|x - x_i|, h)\\,/\\,W(0, h)$"
+    )
+    stems = ax.vlines([], [], [], color=OKABE_ITO[0], lw=1.5)
+    (others,) = ax.plot([], [], "o", color="0.45", ms=7, label="particles")
+    (friends,) = ax.plot([], [], "s", color=OKABE_ITO[2], ms=8, label="neighbours of $i$")
+    (picked,) = ax.plot([], [], "D", color=OKABE_ITO[1], ms=10, label="particle $i$")
+    (bracket,) = ax.plot([], [], "|-", color="0.2", lw=1.5, ms=10)
+    label = ax.text(0, -0.2, "", ha="center", va="top", fontsize=11)
+    ax.set_xlim(0, 1)
+    ax.set_ylim(-0.35, 1.2)
+    ax.axhline(0, color="0.7", lw=0.8, zorder=0)
+    title = (
+        "Neighbours of particle $i$: $|x_j - x_i| \\leq 2h$"
+        if show_neighbours
+        else ("Particles in (0, 1) and the reach of particle $i$")
+    )
+    _style_axes(
+        ax, title, "position x (dimensionless, box [0, 1])", "kernel weight (dimensionless)"
+    )
+    ax.legend(loc="upper right", fontsize=9, ncol=2, framealpha=0.9)
+    if not show_neighbours:
+        friends.set_visible(False)
+        stems.set_visible(False)
+
+    def update(n: int, eta: float, particle: int) -> str:
+        controls["particle"].max = n - 1
+        i = min(particle, n - 1)
+        controls["particle"].value = i
+        x = uniform_positions(n)
+        spacing = float(np.mean(nearest_neighbour_distances(x)))
+        h = smoothing_length(x, eta)
+        reach = M4.support * h
+        centre = x[i]
+        span.set_x(centre - reach)
+        span.set_width(2 * reach)
+        grid = np.linspace(centre - reach, centre + reach, 201)
+        kernel_line.set_data(grid, M4.shape(np.abs(grid - centre) / h))
+        others.set_data(x, np.zeros(n))
+        picked.set_data([centre], [0.0])
+        bracket.set_data([centre, centre + reach], [-0.12, -0.12])
+        label.set_position((centre + reach / 2, -0.17))
+        label.set_text("2h")
+        text = (
+            f"n = {n}: mean nearest-neighbour distance {spacing:.4g}; "
+            f"h = &eta; &times; {spacing:.4g} = {h:.4g}; reach 2h = {reach:.4g}"
+        )
+        if show_neighbours:
+            j = find_neighbours(x, centre, h)
+            weights = M4.shape(np.abs(x[j] - centre) / h)
+            friends.set_data(x[j], np.zeros(j.size))
+            stems.set_segments([[(xj, 0.0), (xj, w)] for xj, w in zip(x[j], weights, strict=True)])
+            expected = 2 * math.floor(2 * eta) + 1
+            text += (
+                f"<br>particle {i} has <b>{j.size}</b> neighbours, itself included "
+                f"(inside a lattice: 2&lfloor;2&eta;&rfloor; + 1 = {expected})"
+            )
+        return text
+
+    dynamic = [span, kernel_line, stems, others, friends, picked, bracket, label]
+    if not show_neighbours:
+        dynamic = [a for a in dynamic if a not in (friends, stems)]
+    plain = "Neighbours of particle i" if show_neighbours else "Particles and the reach of one"
+    return Explorer(plain, figure, controls, update, dynamic)
+
+
+def kernel_explorer(h: float = 1.0) -> Explorer:
+    """The M4 kernel :math:`W(r, h)` for a slider-chosen h; the area under it stays 1 (notebook 02).
+
+    Parameters
+    ----------
+    h : float, default 1.0
+        Initial smoothing length (slider 0.25 to 2).
+
+    Returns
+    -------
+    Explorer
+        Display it in a notebook cell.
+    """
+    controls = {"h": _float_slider("h", h, 0.25, 2.0, 0.05)}
+    figure = Figure(figsize=(9.5, 4.0), layout="constrained")
+    ax = figure.add_subplot()
+    r = np.linspace(-4.5, 4.5, 1801)
+    ax.plot(r, M4(r, 1.0), color="0.5", ls="--", lw=1.5, label="$h = 1$ (reference)")
+    (line,) = ax.plot([], [], color=OKABE_ITO[0], lw=2.2, label="$W(r, h)$, 1D M4")
+    area = ax.add_patch(Polygon(np.zeros((2, 2)), color=OKABE_ITO[0], alpha=0.2, lw=0))
+    marks = ax.vlines(
+        [], 0, 1, colors=OKABE_ITO[1], linestyles=":", lw=1.5, label="$r = \\pm h, \\pm 2h$"
+    )
+    ax.set_xlim(r[0], r[-1])
+    ax.set_ylim(0, 1.05 * M4(0.0, 0.25))
+    _style_axes(
+        ax,
+        "The M4 kernel: the shape scales with h, the area stays 1",
+        "separation r (dimensionless)",
+        "W(r, h) (1 / length)",
+    )
+    ax.legend(loc="upper right", fontsize=10)
+
+    def update(h: float) -> str:
+        values = M4(r, h)
+        line.set_data(r, values)
+        area.set_xy(np.column_stack([np.r_[r[0], r, r[-1]], np.r_[0.0, values, 0.0]]))
+        marks.set_segments([[(s * h, 0), (s * h, ax.get_ylim()[1])] for s in (-2, -1, 1, 2)])
+        integral = float(np.trapezoid(values, r))
+        return (
+            f"h = {h:.2f}: peak W(0, h) = 2/(3h) = {2 / (3 * h):.4f}; "
+            f"area under W (trapezoid rule, {r.size} points) = {integral:.6f}"
+        )
+
+    return Explorer("The M4 kernel W(r, h)", figure, controls, update, [line, area, marks])
+
+
+def density_explorer(n: int = 100, eta: float = 1.2) -> Explorer:
+    """The live density of equation (1), rho / n against x, with an edge zoom (notebook 04).
+
+    Parameters
+    ----------
+    n : int, default 100
+        Initial number of particles; one of :data:`DENSITY_N_OPTIONS`.
+    eta : float, default 1.2
+        Initial eta (slider 0.5 to 3).
+
+    Returns
+    -------
+    Explorer
+        Display it in a notebook cell.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not one of :data:`DENSITY_N_OPTIONS`.
+    """
+    if n not in DENSITY_N_OPTIONS:
+        raise ValueError(f"n must be one of {DENSITY_N_OPTIONS}, got {n!r}")
+    controls = {
+        "n": widgets.SelectionSlider(
+            options=DENSITY_N_OPTIONS,
+            value=n,
+            description="n",
+            continuous_update=False,
+            style=_SLIDER_STYLE,
+        ),
+        "eta": _float_slider("eta", eta, 0.5, 3.0, 0.05),
+    }
+    figure = Figure(figsize=(11, 4.2), layout="constrained")
+    whole, edge = figure.subplots(1, 2, width_ratios=[2.2, 1], sharey=True)
+    field_points = np.linspace(0.0, 1.0, 2001)
+    lines = {}
+    for ax in (whole, edge):
+        ax.axhline(1.0, color="0.35", ls=(0, (6, 3)), lw=1.2, label="$\\rho = n$ (expected)")
+        (lines[ax, "field"],) = ax.plot(
+            [], [], color=OKABE_ITO[5], lw=1.2, label="$\\rho(x)$ between particles"
+        )
+        (lines[ax, "particles"],) = ax.plot(
+            [], [], color=OKABE_ITO[1], marker="o", ms=4, lw=1.5, label="$\\rho_i$ at the particles"
+        )
+        ax.set_ylim(0.0, 1.5)
+    _style_axes(
+        whole,
+        "SPH density, equation (1)",
+        "position x (dimensionless, box [0, 1])",
+        "$\\rho / n$ (dimensionless)",
+    )
+    _style_axes(edge, "Zoom on the left edge", "$x\\,n$: particle spacings from the edge", "")
+    whole.set_xlim(0, 1)
+    edge.set_xlim(0, 12)
+    whole.legend(loc="lower center", fontsize=9, framealpha=0.9)
+
+    def update(n: int, eta: float) -> str:
+        x = uniform_positions(n)
+        h = smoothing_length(x, eta)
+        rho = density(x, h) / n
+        zoom = field_points * 12 / n
+        marker = "o" if n <= 200 else ""
+        for ax, points, scale in ((whole, field_points, 1.0), (edge, zoom, n)):
+            lines[ax, "field"].set_data(points * scale, density(x, h, at=points) / n)
+            lines[ax, "particles"].set_data(x * scale, rho)
+            lines[ax, "particles"].set_marker(marker if ax is whole else "o")
+        zone = edge_zone(x, rho)
+        middle = rho[n // 2]
+        return (
+            f"n = {n}, &eta; = {eta:.2f}, h = {h:.4g}: interior &rho;/n = {middle:.5f}, "
+            f"edge &rho;/n = {rho[0]:.5f} (deficit {100 * zone.depth:.1f} %); "
+            f"{zone.affected} particle(s) at each edge differ from the interior"
+        )
+
+    return Explorer("SPH density explorer", figure, controls, update, list(lines.values()))

@@ -1,0 +1,83 @@
+"""The slider explorers: one figure updated in place, real redraws, stable text for nbval."""
+
+import numpy as np
+import pytest
+
+from sph_lib import widgets
+
+
+def artist_count(explorer):
+    return sum(len(ax.get_children()) for ax in explorer.figure.axes)
+
+
+@pytest.mark.parametrize(
+    "make, moves",
+    [
+        (widgets.particles_explorer, [{"n": 40}, {"eta": 2.5}, {"particle": 3}]),
+        (lambda: widgets.particles_explorer(show_neighbours=True), [{"eta": 0.5}, {"n": 7}]),
+        (widgets.kernel_explorer, [{"h": 0.3}, {"h": 1.9}]),
+        (widgets.density_explorer, [{"n": 10_000}, {"eta": 0.55}, {"n": 10}]),
+    ],
+)
+def test_moving_a_slider_redraws_the_same_figure(make, moves):
+    explorer = make()
+    figure, image = explorer.figure, explorer.image
+    before, artists = image.value, artist_count(explorer)
+    assert before[:8] == b"\x89PNG\r\n\x1a\n"
+    for move in moves:
+        ((name, value),) = move.items()
+        explorer.controls[name].value = value  # as the slider would
+        assert explorer.image is image and explorer.figure is figure
+        assert image.value != before, f"the picture did not change after {move}"
+        assert artist_count(explorer) == artists  # updated in place, nothing piles up
+        before = image.value
+
+
+def test_status_follows_the_sliders():
+    explorer = widgets.density_explorer(n=100, eta=1.2)
+    assert "interior &rho;/n = 1.00180" in explorer.status.value
+    assert "edge &rho;/n = 0.77868" in explorer.status.value
+    explorer.set(n=1000, eta=2.0)
+    assert (
+        "n = 1000" in explorer.status.value
+        and "interior &rho;/n = 1.00000" in explorer.status.value
+    )
+    assert "3 particle(s)" in explorer.status.value
+
+
+def test_kernel_area_stays_one():
+    explorer = widgets.kernel_explorer()
+    for h in (0.25, 0.7, 2.0):
+        explorer.set(h=h)
+        area = float(explorer.status.value.rsplit("=", 1)[1])
+        assert area == pytest.approx(1.0, abs=1e-5)
+
+
+def test_neighbour_count_and_particle_range():
+    explorer = widgets.particles_explorer(n=30, eta=2.0, particle=15, show_neighbours=True)
+    assert "has <b>9</b> neighbours" in explorer.status.value
+    explorer.set(n=5)
+    assert explorer.controls["particle"].max == 4 and explorer.controls["particle"].value == 4
+    explorer.set(n=60, particle=0, eta=1.0)
+    assert "has <b>3</b> neighbours" in explorer.status.value
+
+
+def test_plain_text_is_stable_and_short():
+    bundle = widgets.density_explorer()._repr_mimebundle_()
+    assert bundle["text/plain"] == "SPH density explorer (sliders: n, eta)"
+    assert "application/vnd.jupyter.widget-view+json" in bundle
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match=r"n must be one of \(10, 20, .*10000\), got 123"):
+        widgets.density_explorer(n=123)
+    with pytest.raises(ValueError, match=r"controls must be among \['eta', 'n'\], got \['h'\]"):
+        widgets.density_explorer().set(h=1.0)
+
+
+def test_callback_work_is_timed():
+    explorer = widgets.density_explorer(n=10_000)
+    explorer.refresh()
+    assert explorer.last_compute_seconds > 0 and explorer.last_render_seconds > 0
+    pixels = np.frombuffer(explorer.image.value, dtype=np.uint8)
+    assert pixels.size > 10_000
