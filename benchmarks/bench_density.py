@@ -62,8 +62,9 @@ def compile_baseline() -> Callable[[np.ndarray, float], np.ndarray] | None:
     build = Path(tempfile.mkdtemp(prefix="sph_bench_"))
     (build / "walk.c").write_text(C_SOURCE)
     library = build / "walk.so"
-    subprocess.run([compiler, "-O2", "-shared", "-fPIC", "-o", str(library), str(build / "walk.c")],
-                   check=True)
+    subprocess.run(
+        [compiler, "-O2", "-shared", "-fPIC", "-o", str(library), str(build / "walk.c")], check=True
+    )
     walk = ctypes.CDLL(str(library)).density_walk
     walk.restype = None
     pointer = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
@@ -130,8 +131,10 @@ def main() -> None:
     print(f"sph_lib.density benchmark, eta = {args.eta}, M4 kernel, times are medians in ms")
     for layout in ("even", "random"):
         print(f"\n{layout} positions")
-        print(f"{'N':>10} {'density':>10} {'C walk':>10} {'ratio':>7} {'brute':>10} "
-              f"{'brute/dens':>10} {'h':>10} {'peak MiB':>9}")
+        print(
+            f"{'N':>10} {'density':>10} {'C walk':>10} {'ratio':>7} {'brute':>10} "
+            f"{'brute/dens':>10} {'h':>10} {'peak MiB':>9}"
+        )
         rows[layout] = []
         for n in sizes:
             x = positions(layout, n)
@@ -140,14 +143,19 @@ def main() -> None:
             t_base = None if baseline is None else median_time(lambda x=x, h=h: baseline(x, h))
             if baseline is not None and n <= 10**5:
                 np.testing.assert_allclose(baseline(x, h), sph.density(x, h), rtol=1e-12)
-            t_brute = (median_time(lambda x=x, h=h: sph.density_bruteforce(x, h), max_repeats=3)
-                       if n <= 10**4 else None)
+            t_brute = (
+                median_time(lambda x=x, h=h: sph.density_bruteforce(x, h), max_repeats=3)
+                if n <= 10**4
+                else None
+            )
             t_h = median_time(lambda x=x: sph.smoothing_length(x, args.eta))
             peak = peak_memory_mib(lambda x=x, h=h: sph.density(x, h))
             ratio = "-" if t_base is None else f"{t_fast / t_base:7.2f}"
             speedup = "-" if t_brute is None else f"{t_brute / t_fast:10.0f}"
-            print(f"{n:>10} {fmt(t_fast)} {fmt(t_base)} {ratio:>7} {fmt(t_brute)} {speedup:>10} "
-                  f"{fmt(t_h)} {peak:9.1f}")
+            print(
+                f"{n:>10} {fmt(t_fast)} {fmt(t_base)} {ratio:>7} {fmt(t_brute)} {speedup:>10} "
+                f"{fmt(t_h)} {peak:9.1f}"
+            )
             rows[layout].append((n, t_fast, t_base, t_brute, t_h))
 
     OUTPUT.mkdir(exist_ok=True)
@@ -157,10 +165,12 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True, layout="constrained")
-    styles = [("sph_lib.density", 1, sph.OKABE_ITO[0], "o-"),
-              ("compiled walk-out loop (C, -O2)", 2, sph.OKABE_ITO[1], "s--"),
-              ("density_bruteforce, O(N$^2$)", 3, sph.OKABE_ITO[2], "^-."),
-              ("smoothing_length", 4, sph.OKABE_ITO[3], "D:")]
+    styles = [
+        ("sph_lib.density", 1, sph.OKABE_ITO[0], "o-"),
+        ("compiled walk-out loop (C, -O2)", 2, sph.OKABE_ITO[1], "s--"),
+        ("density_bruteforce, O(N$^2$)", 3, sph.OKABE_ITO[2], "^-."),
+        ("smoothing_length", 4, sph.OKABE_ITO[3], "D:"),
+    ]
     for ax, layout in zip(axes, ("even", "random"), strict=True):
         for label, column, colour, style in styles:
             points = [(r[0], r[column]) for r in rows[layout] if r[column] is not None]

@@ -118,3 +118,23 @@ def test_wrong_counts_and_ratios():
             return math.ceil(2 * eta - 1) + 1
 
         checks.check_affected_count(my_guess)
+
+
+def test_in_a_kernel_a_wrong_answer_shows_one_sentence_not_a_traceback():
+    import nbformat
+    from nbclient import NotebookClient
+
+    notebook = nbformat.v4.new_notebook(
+        cells=[
+            nbformat.v4.new_code_cell(
+                "import math\nfrom sph_lib import checks\n"
+                "def my_kernel(r, h):\n    return 1 / (math.pi * h**3)\n"
+            ),
+            nbformat.v4.new_code_cell("checks.check_kernel(my_kernel)"),
+        ]
+    )
+    NotebookClient(notebook, timeout=60, kernel_name="python3", allow_errors=True).execute()
+    (error,) = notebook.cells[1].outputs
+    assert error.output_type == "error" and error.ename == "CheckFailed"
+    assert len(error.traceback) == 1
+    assert error.traceback[0].startswith("Not yet: my_kernel(0, 0.1) returned 318.30989; expected")
