@@ -4,6 +4,9 @@
 #   make run    - the exercise from the command line: results/sph_density_n100.{txt,png}
 #   make notebooks - re-execute notebooks/ in place, top to bottom, fresh python3 kernel
 #   make student   - the student edition in student/: solutions stubbed, outputs cleared
+#   make report    - execute the notebooks, write offline HTML reports to reports/ (+ index.html)
+#                    (a student: make report NOTEBOOKS=student REPORTS=handin ALLOW_ERRORS=1)
+#   make app       - the density explorer as a page without code (voila), for a projector
 #   make bench  - benchmarks (print tables, save plots)
 # .venv is (re)built whenever environment.txt or pyproject.toml is newer than it.
 
@@ -12,10 +15,14 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PORT ?= 8888
+APP_PORT ?= 8866
+NOTEBOOKS ?= notebooks
+REPORTS ?= reports
+ALLOW_ERRORS ?=
 
-.PHONY: lab test run bench notebooks student clean
+.PHONY: lab test run bench notebooks student report app clean
 
-NOTEBOOKS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
+LESSONS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
 
 $(STAMP): environment.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -37,10 +44,18 @@ bench: $(STAMP)
 
 notebooks: $(STAMP)
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
-		--ExecutePreprocessor.kernel_name=python3 --ExecutePreprocessor.timeout=120 $(NOTEBOOKS)
+		--ExecutePreprocessor.kernel_name=python3 --ExecutePreprocessor.timeout=120 $(LESSONS)
 
 student: $(STAMP)
 	$(BIN)/python -m sph_lib.editions notebooks student
 
+report: $(STAMP)
+	$(BIN)/python -m sph_lib.reports $(NOTEBOOKS) --out $(REPORTS) $(if $(ALLOW_ERRORS),--allow-errors)
+
+app: $(STAMP)
+	@echo "density explorer: http://localhost:$(APP_PORT)/ (Ctrl-C to stop)"
+	JUPYTER_PATH=app/jupyter $(BIN)/voila app/density_app.ipynb --template=sph_app \
+		--no-browser --port=$(APP_PORT) --Voila.ip=127.0.0.1
+
 clean:
-	rm -rf $(VENV) results student notebooks/results benchmarks/output .pytest_cache .hypothesis
+	rm -rf $(VENV) results student reports handin notebooks/results benchmarks/output .pytest_cache .hypothesis

@@ -36,6 +36,13 @@ __all__ = ["atomic_write", "read_results", "write_results"]
 _TITLE = "sph_lib 1D SPH density estimate (exercise 2, equations 1-3)"
 
 
+def _default_mode() -> int:
+    """Permissions of a newly created file under the current umask (0o666 & ~umask)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
 @contextlib.contextmanager
 def atomic_write(path: str | os.PathLike[str], mode: str = "w") -> Iterator[IO]:
     """Open a temporary file next to ``path`` and rename it over ``path`` on success.
@@ -69,6 +76,9 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w") -> Iterator[IO]:
             yield handle
             handle.flush()
             os.fsync(handle.fileno())
+        # mkstemp makes the file private (0600); give it the permissions a plain open() would,
+        # or keep those of the file it replaces
+        os.chmod(tmp_name, target.stat().st_mode & 0o7777 if target.exists() else _default_mode())
         os.replace(tmp_name, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import io
 import math
+import re
 import time
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -35,9 +36,11 @@ from .plotting import OKABE_ITO
 __all__ = [
     "DENSITY_N_OPTIONS",
     "Explorer",
+    "PrecomputedSweep",
     "density_explorer",
     "kernel_explorer",
     "particles_explorer",
+    "precomputed_sweep",
 ]
 
 DENSITY_N_OPTIONS = (10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10_000)
@@ -436,3 +439,129 @@ def density_explorer(n: int = 100, eta: float = 1.2) -> Explorer:
         )
 
     return Explorer("SPH density explorer", figure, controls, update, list(lines.values()))
+
+
+# matplotlib's player takes Font Awesome icons from a CDN; offline they are blank. Plain glyphs
+# (all in DejaVu Sans) instead, and no stylesheet link, so the player needs no network at all.
+_PLAYER_ICONS = {
+    "fa-minus": "\u2212",
+    "fa-fast-backward": "\u21e4",
+    "fa-step-backward": "\u2039",
+    "fa-play fa-flip-horizontal": "\u25c0",
+    "fa-pause": "\u2016",
+    "fa-play": "\u25b6",
+    "fa-step-forward": "\u203a",
+    "fa-fast-forward": "\u21e5",
+    "fa-plus": "+",
+}
+
+
+def _offline_player(html: str) -> str:
+    """matplotlib's ``to_jshtml`` player without its remote icon font."""
+    html = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]+">\s*', "", html)
+    return re.sub(
+        r'<i class="fa ([^"]+)"></i>',
+        lambda m: f'<span aria-hidden="true">{_PLAYER_ICONS.get(m[1], "?")}</span>',
+        html,
+    )
+
+
+class PrecomputedSweep:
+    """An explorer's figure for a list of values of one slider, as a self-contained HTML player.
+
+    Made by :func:`precomputed_sweep`. In a notebook it shows matplotlib's JavaScript player
+    (play, step, and a frame slider); in an exported HTML report it works without Python.
+
+    Parameters
+    ----------
+    html : str
+        The player's HTML.
+    description : str
+        What was swept, shown as plain text.
+    """
+
+    def __init__(self, html: str, description: str) -> None:
+        self.html = html
+        self.description = description
+
+    def _repr_html_(self) -> str:
+        return self.html
+
+    def __repr__(self) -> str:
+        return self.description
+
+
+def precomputed_sweep(
+    explorer: Explorer,
+    name: str,
+    values: Sequence[Any],
+    *,
+    interval_ms: int = 600,
+    dpi: int = 72,
+) -> PrecomputedSweep:
+    """Render ``explorer`` for each of ``values`` of one control into a playable animation.
+
+    A saved slider cannot recompute without a Python kernel; this precomputes the frames with
+    the explorer's own figure and update function (matplotlib's ``to_jshtml``), so the sweep
+    plays in an HTML report on its own. The other controls keep their current values, and the
+    explorer is redrawn as it was afterwards. Each frame is labelled with the values used.
+
+    Parameters
+    ----------
+    explorer : Explorer
+        The explorer to sweep.
+    name : str
+        The control to vary.
+    values : sequence
+        Its values, one frame each.
+    interval_ms : int, default 600
+        Time per frame when playing.
+    dpi : int, default 72
+        Resolution of the frames (lower keeps reports small).
+
+    Returns
+    -------
+    PrecomputedSweep
+        Display it in a notebook cell.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not one of the explorer's controls or ``values`` is empty.
+    """
+    from matplotlib.animation import FuncAnimation
+
+    if name not in explorer.controls:
+        raise ValueError(f"name must be one of {sorted(explorer.controls)}, got {name!r}")
+    values = list(values)
+    if not values:
+        raise ValueError("values must hold at least one value, got none")
+    base = explorer.values()
+    figure = explorer.figure
+    label = figure.text(0.005, 0.995, "", ha="left", va="top", fontsize=11, color="0.2")
+    for artist in explorer._dynamic:
+        artist.set_animated(False)  # full frames: every artist drawn by savefig
+
+    def frame(k: int) -> list[Artist]:
+        current = {**base, name: values[k]}
+        explorer._update(**current)
+        label.set_text("  ".join(f"{key} = {value:g}" for key, value in current.items()))
+        return [label]
+
+    try:
+        animation = FuncAnimation(
+            figure, frame, frames=len(values), interval=interval_ms, blit=False, repeat=False
+        )
+        original_dpi = figure.dpi
+        figure.set_dpi(dpi)
+        try:
+            player = _offline_player(animation.to_jshtml(default_mode="once"))
+        finally:
+            figure.set_dpi(original_dpi)
+    finally:
+        label.remove()
+        for artist in explorer._dynamic:
+            artist.set_animated(True)
+        explorer.set(**base)
+    shown = ", ".join(f"{v:g}" for v in values)
+    return PrecomputedSweep(player, f"{explorer.title}: precomputed sweep of {name} over {shown}")

@@ -81,3 +81,19 @@ def test_truncated_file_is_reported(tmp_path, sweep):
     path.write_text("\n".join(lines[:-5]) + "\n")
     with pytest.raises(ValueError, match=r"header says n = 137 .* table has shape \(132, 4\)"):
         sph.read_results(path)
+
+
+def test_written_files_get_normal_permissions(tmp_path):
+    """Not mkstemp's private 0600: readable as a plain open() would make it, or as before."""
+    umask = os.umask(0o022)
+    try:
+        path = tmp_path / "new.txt"
+        with atomic_write(path) as handle:
+            handle.write("x")
+        assert path.stat().st_mode & 0o777 == 0o644
+        path.chmod(0o640)
+        with atomic_write(path) as handle:
+            handle.write("y")
+        assert path.stat().st_mode & 0o777 == 0o640
+    finally:
+        os.umask(umask)

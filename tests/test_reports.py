@@ -1,0 +1,107 @@
+"""`make report`: progress, the index, a failing notebook, a student's unfinished edition."""
+
+import re
+import subprocess
+import sys
+
+import nbformat
+import pytest
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+from sph_lib.reports import ASSETS, asset_cache, notebook_title_and_summary
+
+
+def make_notebook(path, title, *codes, summary="A one-line summary."):
+    cells = [new_markdown_cell(f"# {title}\n\nSome text with $x^2$.")]
+    cells += [new_code_cell(code) for code in codes]
+    notebook = new_notebook(
+        cells=cells,
+        metadata={
+            "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"},
+            "summary": summary,
+        },
+    )
+    nbformat.write(notebook, path)
+
+
+def run_reports(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "sph_lib.reports", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_a_failing_notebook_stops_the_report_and_earlier_reports_stay(tmp_path):
+    lessons = tmp_path / "lessons"
+    lessons.mkdir()
+    make_notebook(lessons / "01_good.ipynb", "01 · Good", "print(1 + 1)")
+    make_notebook(lessons / "02_bad.ipynb", "02 · Bad", "x = 1", "1 / 0", "print('never')")
+    make_notebook(lessons / "03_later.ipynb", "03 · Later", "print(3)")
+    out = tmp_path / "reports"
+    result = run_reports(lessons, "--out", out)
+    assert result.returncode == 1
+    assert "[1/3] 01_good.ipynb: executing ... done in" in result.stdout
+    assert "[2/3] 02_bad.ipynb: executing ... failed" in result.stdout
+    assert (
+        "report stopped: 02_bad.ipynb failed in code cell 2 ('1 / 0'): "
+        "ZeroDivisionError: division by zero"
+    ) in result.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["01_good.html"]
+
+
+def test_allow_errors_keeps_going_and_the_index_says_so(tmp_path):
+    lessons = tmp_path / "student"
+    lessons.mkdir()
+    make_notebook(
+        lessons / "01_todo.ipynb",
+        "01 · To do",
+        "raise NotImplementedError('Exercise: replace this line with your solution')",
+    )
+    make_notebook(lessons / "02_done.ipynb", "02 · Done", "print(2)", summary="Second lesson.")
+    out = tmp_path / "handin"
+    result = run_reports(lessons, "--out", out, "--allow-errors")
+    assert result.returncode == 0, result.stderr
+    assert "errors kept: NotImplementedError: Exercise: replace this line" in result.stdout
+    assert re.search(
+        rf"reports written to {re.escape(str(out))}/: index.html and 2 report", result.stdout
+    )
+    index = (out / "index.html").read_text()
+    assert index.index('href="01_todo.html"') < index.index('href="02_done.html"')
+    assert ">01 · To do</a>" in index and "<p>Second lesson.</p>" in index
+    assert "Ran with errors: NotImplementedError" in index
+    assert "NotImplementedError" in (out / "01_todo.html").read_text()
+
+
+def test_bad_arguments(tmp_path):
+    result = run_reports(tmp_path / "nothing.txt", "--out", tmp_path / "o")
+    assert result.returncode == 2
+    assert result.stderr.startswith("report: error: not a notebook or a folder of notebooks")
+    result = run_reports(tmp_path, "--out", tmp_path / "o")
+    assert result.returncode == 2 and "no notebooks (NN_name.ipynb) found" in result.stderr
+
+
+def test_assets_are_cached_outside_the_repository_and_pinned(monkeypatch, tmp_path):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.delenv("SPH_ASSET_CACHE", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert asset_cache() == tmp_path / "sph-course" / "assets"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    assert root not in asset_cache().resolve().parents
+    monkeypatch.setenv("SPH_ASSET_CACHE", str(tmp_path / "mine"))
+    assert asset_cache() == tmp_path / "mine"
+    for asset in ASSETS.values():
+        assert re.fullmatch(r"\d+\.\d+\.\d+", asset.version)
+        assert asset.integrity.startswith("sha512-")
+
+
+@pytest.mark.parametrize("name", ["01_particles_and_smoothing_length", "05_results_and_discussion"])
+def test_every_lesson_has_a_title_and_a_summary(name):
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "notebooks" / f"{name}.ipynb"
+    title, summary = notebook_title_and_summary(nbformat.read(path, as_version=4))
+    assert title.startswith(name[:2] + " · ") and len(summary) > 40
