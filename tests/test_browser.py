@@ -147,7 +147,8 @@ def test_report_index_lists_the_lessons_in_order(browser, reports):
     assert links.count() == len(LESSONS)
     for k, lesson in enumerate(LESSONS):
         assert links.nth(k).get_attribute("href") == f"{lesson.stem}.html"
-        assert links.nth(k).inner_text().startswith(lesson.stem[:2] + " · ")
+        title = links.nth(k).inner_text()
+        assert title.startswith(lesson.stem[:2] + " · ") and "$" not in title and "\\" not in title
         assert (reports / f"{lesson.stem}.html").is_file()
     assert blocked == []
     # the lessons link to each other's reports, not to the notebooks
