@@ -9,34 +9,80 @@ The exercise (Theoretical and Computational Star Formation, exercise 2) in libra
 * :func:`density` is equation (1), :func:`density_bruteforce` its O(N^2) reference;
 * :func:`write_results` / :func:`read_results` store the results as a .txt;
 * :func:`plot_density_sweep` draws the exercise's Figure 1.
+
+Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "periodic")``),
+:func:`shepard_density`, the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`,
+:data:`GAUSSIAN`, disordered particles (:func:`jittered_positions`, :func:`random_positions`)
+and per-particle smoothing lengths (:func:`adaptive_smoothing_lengths`).
 """
 
-from .density import DensitySweep, EdgeZone, density, density_bruteforce, edge_zone, sweep_eta
+from .adaptive import AdaptiveSmoothing, adaptive_smoothing_lengths
+from .density import (
+    BOUNDARIES,
+    DensitySweep,
+    EdgeZone,
+    density,
+    density_bruteforce,
+    edge_zone,
+    shepard_density,
+    sweep_eta,
+)
 from .io import read_results, write_results
-from .kernels import M4, Kernel, cubic_spline, get_kernel
+from .kernels import (
+    GAUSSIAN,
+    KERNELS,
+    M4,
+    M5,
+    M6,
+    WENDLAND_C2,
+    Kernel,
+    cubic_spline,
+    get_kernel,
+    kernel_width,
+    matched_eta,
+)
 from .neighbours import find_neighbours, neighbour_counts
-from .particles import nearest_neighbour_distances, smoothing_length, uniform_positions
+from .particles import (
+    jittered_positions,
+    nearest_neighbour_distances,
+    random_positions,
+    smoothing_length,
+    uniform_positions,
+)
 from .plotting import OKABE_ITO, plot_density_sweep, use_course_style
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "BOUNDARIES",
+    "GAUSSIAN",
+    "KERNELS",
     "M4",
+    "M5",
+    "M6",
     "OKABE_ITO",
+    "WENDLAND_C2",
+    "AdaptiveSmoothing",
     "DensitySweep",
     "EdgeZone",
     "Kernel",
     "__version__",
+    "adaptive_smoothing_lengths",
     "cubic_spline",
     "density",
     "density_bruteforce",
     "edge_zone",
     "find_neighbours",
     "get_kernel",
+    "jittered_positions",
+    "kernel_width",
+    "matched_eta",
     "nearest_neighbour_distances",
     "neighbour_counts",
     "plot_density_sweep",
+    "random_positions",
     "read_results",
+    "shepard_density",
     "smoothing_length",
     "sweep_eta",
     "uniform_positions",

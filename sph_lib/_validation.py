@@ -14,10 +14,12 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "as_box",
     "as_count",
     "as_masses",
     "as_positions",
     "as_positive_scalar",
+    "as_smoothing_lengths",
 ]
 
 
@@ -107,3 +109,36 @@ def as_masses(value: Any, count: int, name: str = "m") -> float | np.ndarray:
             f"(first at index {first}: {float(array[first])!r})"
         )
     return array
+
+
+def as_smoothing_lengths(value: Any, count: int, name: str = "h") -> float | np.ndarray:
+    """One smoothing length, or one per particle; every one finite and > 0."""
+    if np.ndim(value) == 0:
+        return as_positive_scalar(value, name)
+    array = _as_finite_array(value, name)
+    if array.shape != (count,):
+        raise ValueError(
+            f"{name} must be a scalar or hold one value per particle ({count}), "
+            f"got an array of shape {array.shape}"
+        )
+    bad = array <= 0.0
+    if bad.any():
+        first = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"{name} must be > 0: {int(bad.sum())} value(s) are not "
+            f"(first at index {first}: {float(array[first])!r})"
+        )
+    return array
+
+
+def as_box(value: Any, name: str = "box") -> tuple[float, float]:
+    """Return ``value`` as a box (a, b) of two finite numbers with a < b."""
+    try:
+        a, b = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{name} must be two numbers (a, b) with a < b, got {_describe(value)}"
+        ) from None
+    if not (math.isfinite(a) and math.isfinite(b) and a < b):
+        raise ValueError(f"{name} must be two finite numbers (a, b) with a < b, got ({a!r}, {b!r})")
+    return a, b

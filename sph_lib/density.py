@@ -20,12 +20,30 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_masses, as_positions, as_positive_scalar
+from ._validation import (
+    as_box,
+    as_masses,
+    as_positions,
+    as_positive_scalar,
+    as_smoothing_lengths,
+)
 from .kernels import M4, Kernel, ShapeFunction, get_kernel
 from .neighbours import sorted_order, support_reach
 from .particles import smoothing_length
 
-__all__ = ["DensitySweep", "EdgeZone", "density", "density_bruteforce", "edge_zone", "sweep_eta"]
+__all__ = [
+    "BOUNDARIES",
+    "DensitySweep",
+    "EdgeZone",
+    "density",
+    "density_bruteforce",
+    "edge_zone",
+    "shepard_density",
+    "sweep_eta",
+]
+
+BOUNDARIES = ("open", "mirror", "periodic")
+"""Boundary treatments of :func:`density`: none, ghosts mirrored at the walls, or wrapped."""
 
 BLOCK = 1 << 15
 """Particles per block: the temporaries of one block (256 KiB each) stay in the CPU cache."""
@@ -33,11 +51,13 @@ BLOCK = 1 << 15
 
 def density(
     x: Any,
-    h: float,
+    h: Any,
     m: Any = 1.0,
     *,
     kernel: Kernel | str = M4,
     at: Any = None,
+    boundary: str = "open",
+    box: Any = (0.0, 1.0),
 ) -> np.ndarray:
     """SPH density :math:`\\rho_i = \\sum_j m_j W(|x_i - x_j|, h)` (exercise, equation 1).
 
@@ -45,18 +65,29 @@ def density(
     M4, the exercise's neighbour step), i itself included. With ``at`` the same sum is taken
     at arbitrary points, which draws the continuous density field between the particles.
 
+    With one h per particle the sum is the gather form :math:`\\rho_i = \\sum_j m_j
+    W(r_{ij}, h_i)` (Price 2012, eq. 10). ``boundary`` adds ghost particles within the
+    kernel's reach of the walls of ``box``: ``"mirror"`` reflects the particles across each
+    wall, ``"periodic"`` copies them across the box; the ghosts carry the masses of their
+    originals and only the real particles' densities are returned.
+
     Parameters
     ----------
     x : array_like
         Particle positions, in any order.
-    h : float
-        Smoothing length, > 0 (for example from :func:`~sph_lib.smoothing_length`).
+    h : float or array_like
+        Smoothing length, > 0 (for example from :func:`~sph_lib.smoothing_length`), or one per
+        particle (for example from :func:`~sph_lib.adaptive_smoothing_lengths`).
     m : float or array_like, default 1.0
         One mass for all particles, or one per particle; >= 0.
     kernel : Kernel or str, default M4
         Smoothing kernel W (equations 2 and 3 for M4), used with its 1D normalisation.
     at : array_like, optional
-        Points at which to evaluate the density instead of at the particles.
+        Points at which to evaluate the density instead of at the particles (one h only).
+    boundary : {"open", "mirror", "periodic"}, default "open"
+        Treatment of the walls of ``box``; ``"open"`` is the exercise's (no ghosts).
+    box : tuple of float, default (0.0, 1.0)
+        The walls (a, b), used by ``"mirror"`` and ``"periodic"``; the particles must lie in it.
 
     Returns
     -------
@@ -67,12 +98,15 @@ def density(
     Raises
     ------
     ValueError
-        If ``x`` or ``at`` holds NaN or inf, ``h`` is not a finite number > 0, ``m`` has the
-        wrong length or a negative mass, or the kernel is unknown.
+        If ``x`` or ``at`` holds NaN or inf, ``h`` is not > 0 (or has the wrong length, or is
+        an array with ``at``), ``m`` has the wrong length or a negative mass, the kernel or the
+        boundary is unknown, a particle lies outside ``box`` with ghosts, or the support is
+        longer than the box.
 
     See Also
     --------
     density_bruteforce : The same sum, written as equation (1) with a loop over i.
+    shepard_density : The density normalised by the kernel sum (Shepard 1968).
 
     Examples
     --------
@@ -82,29 +116,92 @@ def density(
     100.0
     """
     x = as_positions(x, "x", minimum=1)
-    h = as_positive_scalar(h, "h")
+    h = as_smoothing_lengths(h, x.size)
     masses = as_masses(m, x.size)
     kernel = get_kernel(kernel)
+    boundary = _as_boundary(boundary)
     targets = None if at is None else as_positions(at, "at", minimum=1)
+    per_particle = np.ndim(h) != 0
+    if per_particle and targets is not None:
+        raise ValueError("h must be a single smoothing length when at= is given, got an array")
 
     order = sorted_order(x)
     xs = x if order is None else x[order]
     ms = masses if np.ndim(masses) == 0 or order is None else masses[order]
-    weight = kernel.normalisation(1) / h
-    scale = float(np.max(np.abs(xs)))
+    hs = h[order] if per_particle and order is not None else h
+    sources, source_masses, real = _with_ghosts(
+        xs, ms, kernel.support * float(np.max(hs)), boundary, as_box(box)
+    )
+    sigma = kernel.normalisation(1)
+    scale = float(np.max(np.abs(sources)))
 
     if targets is not None:
         scale = max(scale, float(np.max(np.abs(targets))))
         reach = support_reach(h, kernel, scale)
-        return weight * _sums_at_points(xs, ms, targets, 1.0 / h, kernel.shape, reach)
-
-    reach = support_reach(h, kernel, scale)
-    sums = weight * _sums_at_particles(xs, ms, 1.0 / h, kernel.shape, reach)
+        sums = _sums_at_points(sources, source_masses, targets, 1.0 / h, kernel.shape, reach)
+        return (sigma / h) * sums
+    if per_particle:
+        reach = support_reach(hs, kernel, scale)
+        sums = (sigma / hs) * _sums_at_points(
+            sources, source_masses, xs, 1.0 / hs, kernel.shape, reach
+        )
+    else:
+        reach = support_reach(h, kernel, scale)
+        pair_sums = _sums_at_particles(sources, source_masses, 1.0 / h, kernel.shape, reach)
+        sums = (sigma / h) * pair_sums[real]
     if order is None:
         return sums
     rho = np.empty_like(sums)
     rho[order] = sums
     return rho
+
+
+def _as_boundary(boundary: Any) -> str:
+    if boundary not in BOUNDARIES:
+        raise ValueError(f"boundary must be one of {', '.join(BOUNDARIES)}, got {boundary!r}")
+    return boundary
+
+
+def _with_ghosts(
+    xs: np.ndarray,
+    ms: float | np.ndarray,
+    reach: float,
+    boundary: str,
+    box: tuple[float, float],
+) -> tuple[np.ndarray, float | np.ndarray, slice]:
+    """Sorted positions and masses with the ghosts of ``boundary``, and the slice of the real ones.
+
+    Only particles within ``reach`` of a wall get a ghost. Mirror ghosts are reflected across
+    the nearer wall (2a - x, 2b - x); periodic ghosts are copies shifted by the box length.
+    """
+    if boundary == "open":
+        return xs, ms, slice(0, xs.size)
+    a, b = box
+    length = b - a
+    if xs[0] < a or xs[-1] > b:
+        raise ValueError(
+            f"x must lie in box [{a!r}, {b!r}] for boundary={boundary!r}, "
+            f"got positions from {float(xs[0])!r} to {float(xs[-1])!r}"
+        )
+    if reach > length:
+        raise ValueError(
+            f"h is too large for boundary={boundary!r}: the kernel reaches {reach!r}, "
+            f"more than the box length {length!r}"
+        )
+    near_a = np.flatnonzero(xs < a + reach)
+    near_b = np.flatnonzero(xs > b - reach)
+    if boundary == "mirror":
+        left, right = near_a[::-1], near_b[::-1]
+        ghosts = (2 * a - xs[left], 2 * b - xs[right])
+    else:
+        left, right = near_b, near_a
+        ghosts = (xs[left] - length, xs[right] + length)
+    sources = np.concatenate([ghosts[0], xs, ghosts[1]])
+    if np.ndim(ms) == 0:
+        masses: float | np.ndarray = ms
+    else:
+        masses = np.concatenate([ms[left], ms, ms[right]])
+    return sources, masses, slice(ghosts[0].size, ghosts[0].size + xs.size)
 
 
 def _sums_at_particles(
@@ -157,26 +254,81 @@ def _sums_at_points(
     xs: np.ndarray,
     ms: float | np.ndarray,
     targets: np.ndarray,
-    inv_h: float,
+    inv_h: float | np.ndarray,
     shape: ShapeFunction,
-    reach: float,
+    reach: float | np.ndarray,
 ) -> np.ndarray:
-    """sum_j m_j w(|t - x_j| / h) at each target t, over its searchsorted window of xs."""
+    """sum_j m_j w(|t - x_j| / h) at each target t, over its searchsorted window of xs.
+
+    ``inv_h`` and ``reach`` are one value for all targets, or one per target (gather form).
+    """
     scalar_mass = np.ndim(ms) == 0
+    per_target = np.ndim(inv_h) != 0
     sums = np.zeros(targets.size)
     for start in range(0, targets.size, BLOCK):
-        t = targets[start : start + BLOCK]
-        first = np.searchsorted(xs, t - reach, side="left")
-        width = np.searchsorted(xs, t + reach, side="right") - first
+        block = slice(start, start + BLOCK)
+        t = targets[block]
+        ih = inv_h[block] if per_target else inv_h
+        rc = reach[block] if per_target else reach
+        first = np.searchsorted(xs, t - rc, side="left")
+        width = np.searchsorted(xs, t + rc, side="right") - first
         active = np.flatnonzero(width > 0)
         k = 0
         while active.size:
             j = first[active] + k
-            w = shape(np.abs(xs[j] - t[active]) * inv_h)
+            w = shape(np.abs(xs[j] - t[active]) * (ih[active] if per_target else ih))
             sums[start + active] += w if scalar_mass else ms[j] * w
             k += 1
             active = active[width[active] > k]
     return sums * ms if scalar_mass else sums
+
+
+def shepard_density(
+    x: Any,
+    h: Any,
+    m: Any = 1.0,
+    *,
+    kernel: Kernel | str = M4,
+    boundary: str = "open",
+    box: Any = (0.0, 1.0),
+) -> np.ndarray:
+    """Shepard-normalised density: :math:`\\rho_i / \\sum_j (m_j / \\rho_j) W_{ij}` (Shepard 1968).
+
+    The sum :math:`\\sum_j V_j W_{ij}` with volumes :math:`V_j = m_j / \\rho_j` would be 1
+    for a complete kernel; near an open edge it is less, because neighbours are missing.
+    Dividing by it corrects much of the edge deficit of equation (1) without ghosts.
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, in any order.
+    h : float or array_like
+        Smoothing length, or one per particle.
+    m : float or array_like, default 1.0
+        One mass for all particles, or one per particle; >= 0.
+    kernel : Kernel or str, default M4
+        Smoothing kernel.
+    boundary : {"open", "mirror", "periodic"}, default "open"
+        Passed to :func:`density` for both sums.
+    box : tuple of float, default (0.0, 1.0)
+        The walls, for ``"mirror"`` and ``"periodic"``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The normalised density of each particle, in the order of ``x``.
+
+    Raises
+    ------
+    ValueError
+        On the bad input of :func:`density`.
+    """
+    options = {"kernel": kernel, "boundary": boundary, "box": box}
+    rho = density(x, h, m, **options)
+    masses = np.broadcast_to(as_masses(m, rho.size), rho.shape)
+    volumes = np.divide(masses, rho, out=np.zeros_like(rho), where=rho > 0)
+    kernel_sum = density(x, h, volumes, **options)
+    return np.divide(rho, kernel_sum, out=np.zeros_like(rho), where=kernel_sum > 0)
 
 
 def density_bruteforce(
@@ -197,8 +349,8 @@ def density_bruteforce(
     ----------
     x : array_like
         Particle positions, in any order.
-    h : float
-        Smoothing length, > 0.
+    h : float or array_like
+        Smoothing length, > 0, or one per particle (gather form, W(r_ij, h_i)).
     m : float or array_like, default 1.0
         One mass for all particles, or one per particle; >= 0.
     kernel : Kernel or str, default M4
@@ -217,14 +369,17 @@ def density_bruteforce(
         On the same bad input as :func:`density`.
     """
     x = as_positions(x, "x", minimum=1)
-    h = as_positive_scalar(h, "h")
+    h = as_smoothing_lengths(h, x.size)
     masses = np.broadcast_to(as_masses(m, x.size), x.shape)
     kernel = get_kernel(kernel)
+    if np.ndim(h) != 0 and at is not None:
+        raise ValueError("h must be a single smoothing length when at= is given, got an array")
     targets = x if at is None else as_positions(at, "at", minimum=1)
+    h_i = np.broadcast_to(h, targets.shape)
     rho = np.empty(targets.size)
     for i, x_i in enumerate(targets):
         r_ij = x_i - x  # equation (2): s = |r_ij| / h is formed inside the kernel
-        rho[i] = np.sum(masses * kernel(r_ij, h, dim=1))  # equation (1)
+        rho[i] = np.sum(masses * kernel(r_ij, h_i[i], dim=1))  # equation (1)
     return rho
 
 

@@ -13,6 +13,7 @@ with a dimensionless shape :math:`w(q)` that vanishes for :math:`q` beyond the s
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -22,7 +23,19 @@ import numpy as np
 
 from ._validation import as_positive_scalar
 
-__all__ = ["M4", "Kernel", "cubic_spline", "get_kernel"]
+__all__ = [
+    "GAUSSIAN",
+    "KERNELS",
+    "M4",
+    "M5",
+    "M6",
+    "WENDLAND_C2",
+    "Kernel",
+    "cubic_spline",
+    "get_kernel",
+    "kernel_width",
+    "matched_eta",
+]
 
 ShapeFunction = Callable[[np.ndarray], np.ndarray]
 
@@ -146,7 +159,105 @@ M4 = Kernel(
 )
 """The M4 cubic spline of the exercise (equation 3), support 2h."""
 
-KERNELS: dict[str, Kernel] = {M4.name: M4}
+
+def _power(t: np.ndarray, k: int) -> np.ndarray:
+    """``t**k`` for a small integer k by repeated multiplication."""
+    result = t.copy()
+    for _ in range(k - 1):
+        result *= t
+    return result
+
+
+def _truncated_powers(
+    q: np.ndarray, knots: tuple[float, ...], weights: tuple[float, ...], degree: int
+) -> np.ndarray:
+    """sum_k weights[k] * (knots[k] - q)_+^degree: the B-spline kernels in one line each."""
+    q = np.asarray(q, dtype=float)
+    total = np.zeros_like(q)
+    for knot, weight in zip(knots, weights, strict=True):
+        total += weight * _power(np.maximum(knot - q, 0.0), degree)
+    return total
+
+
+M5 = Kernel(
+    name="M5",
+    description="M5 quartic spline (Price 2012, eq. 7), support 2.5h",
+    support=2.5,
+    normalisation_by_dim={1: 1 / 24, 2: 96 / (1199 * math.pi), 3: 1 / (20 * math.pi)},
+    normalisation_text={1: "1/24", 2: "96/(1199 pi)", 3: "1/(20 pi)"},
+    shape=lambda q: _truncated_powers(q, (2.5, 1.5, 0.5), (1.0, -5.0, 10.0), 4),
+    shape_derivative=lambda q: _truncated_powers(q, (2.5, 1.5, 0.5), (-4.0, 20.0, -40.0), 3),
+)
+"""The M5 quartic spline: (5/2 - q)^4 - 5 (3/2 - q)^4 + 10 (1/2 - q)^4, truncated powers."""
+
+M6 = Kernel(
+    name="M6",
+    description="M6 quintic spline (Price 2012, eq. 8), support 3h",
+    support=3.0,
+    normalisation_by_dim={1: 1 / 120, 2: 7 / (478 * math.pi), 3: 1 / (120 * math.pi)},
+    normalisation_text={1: "1/120", 2: "7/(478 pi)", 3: "1/(120 pi)"},
+    shape=lambda q: _truncated_powers(q, (3.0, 2.0, 1.0), (1.0, -6.0, 15.0), 5),
+    shape_derivative=lambda q: _truncated_powers(q, (3.0, 2.0, 1.0), (-5.0, 30.0, -75.0), 4),
+)
+"""The M6 quintic spline: (3 - q)^5 - 6 (2 - q)^5 + 15 (1 - q)^5, truncated powers."""
+
+
+def _wendland_c2_1d(q: np.ndarray) -> np.ndarray:
+    t = np.maximum(1.0 - 0.5 * np.asarray(q, dtype=float), 0.0)
+    return t * t * t * (1.0 + 1.5 * np.asarray(q, dtype=float))
+
+
+def _wendland_c2_1d_derivative(q: np.ndarray) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return -3.0 * q * t * t
+
+
+WENDLAND_C2 = Kernel(
+    name="WendlandC2",
+    description="Wendland C2, its 1D form (1 - q/2)^3 (1 + 3q/2) (Wendland 1995), support 2h",
+    support=2.0,
+    normalisation_by_dim={1: 5 / 8},
+    normalisation_text={1: "5/8"},
+    shape=_wendland_c2_1d,
+    shape_derivative=_wendland_c2_1d_derivative,
+)
+"""The 1D Wendland C2 kernel; defined here in one dimension only (its 2D/3D form differs)."""
+
+_GAUSS_CUT = 3.0
+_GAUSS_LOST = math.exp(-(_GAUSS_CUT**2))
+
+
+def _gaussian(q: np.ndarray) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    return np.where(q < _GAUSS_CUT, np.exp(-q * q), 0.0)
+
+
+def _gaussian_derivative(q: np.ndarray) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    return np.where(q < _GAUSS_CUT, -2.0 * q * np.exp(-q * q), 0.0)
+
+
+GAUSSIAN = Kernel(
+    name="Gaussian",
+    description="Gaussian exp(-q^2) truncated at 3h and renormalised (jump of e^-9 at 3h)",
+    support=_GAUSS_CUT,
+    normalisation_by_dim={
+        1: 1 / (math.sqrt(math.pi) * math.erf(_GAUSS_CUT)),
+        2: 1 / (math.pi * (1 - _GAUSS_LOST)),
+        3: 1 / (math.pi**1.5 * math.erf(_GAUSS_CUT) - 2 * math.pi * _GAUSS_CUT * _GAUSS_LOST),
+    },
+    normalisation_text={
+        1: "1/(sqrt(pi) erf(3))",
+        2: "1/(pi (1 - e^-9))",
+        3: "1/(pi^(3/2) erf(3) - 6 pi e^-9)",
+    },
+    shape=_gaussian,
+    shape_derivative=_gaussian_derivative,
+)
+"""The Gaussian kernel cut at q = 3, its constants renormalised so that it integrates to 1."""
+
+KERNELS: dict[str, Kernel] = {k.name: k for k in (M4, M5, M6, WENDLAND_C2, GAUSSIAN)}
 
 
 def get_kernel(kernel: Kernel | str) -> Kernel:
@@ -155,7 +266,8 @@ def get_kernel(kernel: Kernel | str) -> Kernel:
     Parameters
     ----------
     kernel : Kernel or str
-        A kernel object, or the name of one (case-insensitive): ``"M4"``.
+        A kernel object, or the name of one (case-insensitive): ``"M4"``, ``"M5"``, ``"M6"``,
+        ``"WendlandC2"`` or ``"Gaussian"``.
 
     Returns
     -------
@@ -217,3 +329,54 @@ def cubic_spline(r: Any, h: float, dim: int = 1) -> np.ndarray:
     0.6666666666666666
     """
     return M4(r, h, dim=dim)
+
+
+def kernel_width(kernel: Kernel | str) -> float:
+    """Standard deviation of the 1D kernel in units of h: sqrt(sigma_1 * integral q^2 w(|q|) dq).
+
+    Kernels with different supports smooth alike when their widths, not their supports, agree.
+
+    Parameters
+    ----------
+    kernel : Kernel or str
+        The kernel (1D normalisation).
+
+    Returns
+    -------
+    float
+        The width in units of h (M4: 1/sqrt(3) = 0.577).
+    """
+    kernel = get_kernel(kernel)
+    nodes, weights = np.polynomial.legendre.leggauss(40)
+    pieces = np.linspace(0.0, kernel.support, int(2 * kernel.support) + 1)
+    second_moment = 0.0
+    for a, b in itertools.pairwise(pieces):  # exact for the piecewise polynomials
+        q = 0.5 * (b - a) * nodes + 0.5 * (a + b)
+        second_moment += 0.5 * (b - a) * float(np.sum(weights * q * q * kernel.shape(q)))
+    return math.sqrt(2.0 * kernel.normalisation(1) * second_moment)
+
+
+def matched_eta(kernel: Kernel | str, eta: float = 1.2, reference: Kernel | str = M4) -> float:
+    """The eta that gives ``kernel`` the same width as ``reference`` has at ``eta``.
+
+    Parameters
+    ----------
+    kernel : Kernel or str
+        The kernel to match.
+    eta : float, default 1.2
+        The eta of the reference kernel.
+    reference : Kernel or str, default M4
+        The reference kernel.
+
+    Returns
+    -------
+    float
+        The eta * width(reference) / width(kernel): M5 1.07, M6 0.98, Wendland C2 1.12.
+
+    Raises
+    ------
+    ValueError
+        If ``eta`` is not a finite number > 0 or a kernel is unknown.
+    """
+    eta = as_positive_scalar(eta, "eta")
+    return eta * kernel_width(reference) / kernel_width(kernel)

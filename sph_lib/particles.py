@@ -8,7 +8,13 @@ import numpy as np
 
 from ._validation import as_count, as_positions, as_positive_scalar
 
-__all__ = ["nearest_neighbour_distances", "smoothing_length", "uniform_positions"]
+__all__ = [
+    "jittered_positions",
+    "nearest_neighbour_distances",
+    "random_positions",
+    "smoothing_length",
+    "uniform_positions",
+]
 
 
 def uniform_positions(n: int) -> np.ndarray:
@@ -41,6 +47,74 @@ def uniform_positions(n: int) -> np.ndarray:
     """
     n = as_count(n, "n", minimum=2)
     return (np.arange(n, dtype=float) + 0.5) / n
+
+
+def jittered_positions(n: int, amplitude: float, seed: int) -> np.ndarray:
+    """The lattice of :func:`uniform_positions`, each particle shifted at random.
+
+    :math:`x_i = (i + 1/2 + a\\,u_i)/n` with :math:`u_i` uniform in [-1, 1): the particles
+    stay in their own cells and in order, and inside (0, 1).
+
+    Parameters
+    ----------
+    n : int
+        Number of particles, >= 2.
+    amplitude : float
+        Largest shift a, in particle spacings, 0 <= a < 0.5.
+    seed : int
+        Seed of numpy's default generator: the same seed gives the same positions.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``n`` positions, ascending.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not an integer >= 2, ``amplitude`` is not in [0, 0.5) or ``seed`` is not
+        an integer >= 0.
+
+    Examples
+    --------
+    >>> x = jittered_positions(5, 0.3, seed=1)
+    >>> bool(np.all(np.abs(x - uniform_positions(5)) <= 0.3 / 5))
+    True
+    """
+    n = as_count(n, "n", minimum=2)
+    try:
+        shift = float(amplitude)
+    except (TypeError, ValueError):
+        raise ValueError(f"amplitude must be a number in [0, 0.5), got {amplitude!r}") from None
+    if not 0.0 <= shift < 0.5:
+        raise ValueError(f"amplitude must be a number in [0, 0.5), got {shift!r}")
+    rng = np.random.default_rng(as_count(seed, "seed", minimum=0))
+    return uniform_positions(n) + shift * rng.uniform(-1.0, 1.0, n) / n
+
+
+def random_positions(n: int, seed: int) -> np.ndarray:
+    """Return n positions drawn uniformly at random in (0, 1), sorted; reproducible from the seed.
+
+    Parameters
+    ----------
+    n : int
+        Number of particles, >= 2.
+    seed : int
+        Seed of numpy's default generator.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``n`` positions, ascending, none at 0.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not an integer >= 2 or ``seed`` is not an integer >= 0.
+    """
+    n = as_count(n, "n", minimum=2)
+    rng = np.random.default_rng(as_count(seed, "seed", minimum=0))
+    return np.sort(1.0 - rng.random(n))  # random() is in [0, 1): 1 - it is in (0, 1]
 
 
 def nearest_neighbour_distances(x: Any) -> np.ndarray:

@@ -63,7 +63,10 @@ CASES = [
     (lambda: sph.density_bruteforce(X, 0.1, m=[1.0, 2.0]), r"m must be a scalar or hold one mass"),
     (lambda: sph.sweep_eta(X, [1.0], m=np.ones(10)), r"m must be a single mass for a sweep"),
     # kernel and dimension
-    (lambda: sph.density(X, 0.1, kernel="M7"), r"kernel must be one of M4 or a Kernel, got 'M7'"),
+    (
+        lambda: sph.density(X, 0.1, kernel="M7"),
+        r"kernel must be one of M4, M5, M6, WendlandC2, Gaussian or a Kernel, got 'M7'",
+    ),
     (lambda: sph.find_neighbours(X, 0.5, 0.1, kernel=None), r"kernel must be one of .*got None"),
     (lambda: sph.cubic_spline(0.1, 1.0, dim=4), r"dim must be one of 1, 2, 3 for kernel M4, got 4"),
     (lambda: sph.M4.normalisation(0), r"dim must be one of 1, 2, 3 for kernel M4, got 0"),

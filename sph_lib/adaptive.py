@@ -1,0 +1,187 @@
+"""Per-particle smoothing lengths, solved together with the density (Price 2012, sec. 2.3).
+
+Modern SPH codes do not use the exercise's single h. Each particle gets its own,
+
+.. math::
+
+    h_i = \\eta \\left(\\frac{m_i}{\\rho_i}\\right)^{1/d}, \\qquad
+    \\rho_i = \\sum_j m_j W(r_{ij}, h_i),
+
+two equations that depend on each other. They are solved for every particle at once by
+Newton-Raphson on :math:`f(h_i) = \\rho_i(h_i) - m_i (\\eta / h_i)^d`, safeguarded by
+bisection inside a bracket of the root, with
+:math:`\\partial \\rho_i / \\partial h_i = -\\sum_j m_j \\sigma_d h_i^{-d-1}
+[d\\,w(q) + q\\,w'(q)]`. As in Phantom (``dens.F90``), each step is clamped to
+[0.8 h, 1.2 h], the iteration stops at a relative change below the tolerance (1e-4), and at
+most 100 iterations are made. On an even lattice with periodic walls and integer eta the
+result is the exercise's h.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validation import as_box, as_count, as_masses, as_positions, as_positive_scalar
+from .density import _as_boundary, _sums_at_points, _with_ghosts
+from .kernels import M4, Kernel, get_kernel
+from .neighbours import sorted_order, support_reach
+from .particles import smoothing_length
+
+__all__ = ["AdaptiveSmoothing", "adaptive_smoothing_lengths"]
+
+
+@dataclass(frozen=True)
+class AdaptiveSmoothing:
+    """Result of :func:`adaptive_smoothing_lengths`.
+
+    Parameters
+    ----------
+    h : numpy.ndarray
+        One smoothing length per particle, in the order of the input.
+    rho : numpy.ndarray
+        The density of each particle with its own h (gather form).
+    iterations : int
+        Newton-Raphson iterations made (for the slowest particle).
+    """
+
+    h: np.ndarray
+    rho: np.ndarray
+    iterations: int
+
+
+def adaptive_smoothing_lengths(
+    x: Any,
+    m: Any = 1.0,
+    eta: float = 1.2,
+    *,
+    kernel: Kernel | str = M4,
+    boundary: str = "open",
+    box: Any = (0.0, 1.0),
+    tolerance: float = 1e-4,
+    max_iterations: int = 100,
+) -> AdaptiveSmoothing:
+    """Solve :math:`h_i = \\eta m_i / \\rho_i`, :math:`\\rho_i = \\sum_j m_j W(r_{ij}, h_i)` in 1D.
+
+    Starts from the exercise's h (eta times the mean nearest-neighbour distance, scaled by the
+    particle's mass relative to the mean) and iterates Newton-Raphson for all particles at once.
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, at least two distinct, in any order.
+    m : float or array_like, default 1.0
+        One mass for all particles, or one per particle; > 0.
+    eta : float, default 1.2
+        The parameter of h = eta (m / rho).
+    kernel : Kernel or str, default M4
+        Smoothing kernel.
+    boundary : {"open", "mirror", "periodic"}, default "open"
+        Walls, as in :func:`~sph_lib.density`.
+    box : tuple of float, default (0.0, 1.0)
+        The walls, for ``"mirror"`` and ``"periodic"``.
+    tolerance : float, default 1e-4
+        Converged when the relative change of h in a step is below this.
+    max_iterations : int, default 100
+        Iterations before giving up.
+
+    Returns
+    -------
+    AdaptiveSmoothing
+        The smoothing lengths, the densities and the number of iterations.
+
+    Raises
+    ------
+    ValueError
+        On bad input, or when some particles have not converged: the message names them.
+    """
+    x = as_positions(x, "x", minimum=2)
+    eta = as_positive_scalar(eta, "eta")
+    tolerance = as_positive_scalar(tolerance, "tolerance")
+    max_iterations = as_count(max_iterations, "max_iterations", minimum=1)
+    masses = np.broadcast_to(as_masses(m, x.size), x.shape).astype(float)
+    if np.any(masses <= 0):
+        raise ValueError("m must be > 0 for adaptive smoothing lengths (h = eta m / rho)")
+    kernel = get_kernel(kernel)
+    boundary = _as_boundary(boundary)
+    box = as_box(box)
+    self_term = kernel.normalisation(1) * float(kernel.shape(np.zeros(1))[0])
+    if eta <= self_term:
+        raise ValueError(
+            f"eta must exceed the kernel's self-contribution sigma_1 w(0) = {self_term:.4g} "
+            f"for h = eta m / rho to have a solution, got {eta!r}"
+        )
+
+    if boundary == "open" and self_term * masses.sum() <= eta * masses.max():
+        raise ValueError(
+            f"x holds too few particles for eta = {eta!r}: with open walls rho_i tends to "
+            f"sigma_1 w(0) M / h = {self_term * masses.sum():.4g} / h, never above "
+            f"eta m_i / h = {eta * masses.max():.4g} / h, so h would grow without bound"
+        )
+
+    order = sorted_order(x)
+    xs = x if order is None else x[order]
+    ms = masses if order is None else masses[order]
+    sigma = kernel.normalisation(1)
+    h = smoothing_length(xs, eta) * ms / ms.mean()
+
+    def slope_shape(q: np.ndarray) -> np.ndarray:  # d w + q w'(q), d = 1
+        return kernel.shape(q) + q * kernel.shape_derivative(q)
+
+    active = np.arange(xs.size)
+    low, high = np.zeros_like(h), np.full_like(h, np.inf)
+    iterations = 0
+    rho = np.empty_like(xs)
+    for iterations in range(1, max_iterations + 1):  # noqa: B007 - reported below
+        # ghosts for the largest h a step can reach
+        sources, source_masses, _ = _with_ghosts(
+            xs, ms, 1.2 * kernel.support * float(h.max()), boundary, box
+        )
+        scale = float(np.max(np.abs(sources)))
+        h_a = h[active]
+        reach = support_reach(h_a, kernel, scale)
+        targets = xs[active]
+        sums = _sums_at_points(sources, source_masses, targets, 1.0 / h_a, kernel.shape, reach)
+        slopes = _sums_at_points(sources, source_masses, targets, 1.0 / h_a, slope_shape, reach)
+        rho_a = sigma / h_a * sums
+        rho[active] = rho_a
+        target = eta * ms[active] / h_a  # rho that h_a stands for: m (eta / h)^d
+        f = rho_a - target
+        df = -sigma / h_a**2 * slopes + target / h_a
+        # f < 0 means h is too small, f > 0 too large: keep a bracket [low, high] of the root
+        low[active] = np.where(f < 0, np.maximum(low[active], h_a), low[active])
+        high[active] = np.where(f >= 0, np.minimum(high[active], h_a), high[active])
+        # f < 0 at tiny h (self term below eta) and f > 0 at large h, so the sign of f says
+        # which way the root lies: take the Newton step only when it goes that way, else the
+        # largest allowed step that way; once the root is bracketed, bisect if Newton leaves it
+        towards = np.where(f > 0, 0.8 * h_a, 1.2 * h_a)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = h_a - f / df
+        right_way = np.isfinite(newton) & (np.sign(newton - h_a) == -np.sign(f))
+        new = np.clip(np.where(right_way, newton, towards), 0.8 * h_a, 1.2 * h_a)
+        bracketed = np.isfinite(high[active]) & (low[active] > 0)
+        outside = bracketed & ~((new > low[active]) & (new < high[active]))
+        new = np.where(outside, 0.5 * (low[active] + high[active]), new)
+        done = np.abs(new - h_a) < tolerance * h_a
+        h[active] = new
+        active = active[~done]
+        if active.size == 0:
+            break
+    if active.size:
+        shown = ", ".join(str(int(i if order is None else order[i])) for i in active[:8])
+        more = "" if active.size <= 8 else f" and {active.size - 8} more"
+        raise ValueError(
+            f"adaptive_smoothing_lengths did not converge for {active.size} particle(s) "
+            f"(indices {shown}{more}) in max_iterations={max_iterations}"
+        )
+    # the density with the final h, for every particle
+    sources, source_masses, _ = _with_ghosts(xs, ms, kernel.support * float(h.max()), boundary, box)
+    reach = support_reach(h, kernel, float(np.max(np.abs(sources))))
+    rho = sigma / h * _sums_at_points(sources, source_masses, xs, 1.0 / h, kernel.shape, reach)
+    if order is not None:
+        h_out, rho_out = np.empty_like(h), np.empty_like(rho)
+        h_out[order], rho_out[order] = h, rho
+        h, rho = h_out, rho_out
+    return AdaptiveSmoothing(h=h, rho=rho, iterations=iterations)
