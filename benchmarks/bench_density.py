@@ -12,6 +12,9 @@ with the ratios against the baseline and the brute force measured in the same pr
 peak memory of ``density`` (tracemalloc, which sees numpy's buffers) and a log-log plot of time
 against N saved to ``benchmarks/output/bench_density.png``.
 
+A second table times the paths beyond the exercise on jittered positions (mirror and periodic
+ghosts, Shepard, one h per particle, the M6 kernel, adaptive h), as ratios to ``density``.
+
 Usage: ``python benchmarks/bench_density.py [--max-exponent 7] [--eta 1.2]``.
 """
 
@@ -117,6 +120,41 @@ def fmt(seconds: float | None) -> str:
     return "-" if seconds is None else f"{1e3 * seconds:10.3f}"
 
 
+def beyond(eta: float, max_exponent: int) -> None:
+    """The paths beyond the exercise, each against the open-boundary density (same positions)."""
+    print(f"\nbeyond the exercise: jittered positions (+-0.3 spacing), eta = {eta}, median ms")
+    print(
+        f"{'N':>10} {'open':>9} {'mirror':>9} {'periodic':>9} {'shepard':>9} {'array h':>9} "
+        f"{'M6':>9} {'adaptive h':>11} {'(iter)':>6}   ratios to open"
+    )
+    for n in [10**k for k in range(4, max_exponent + 1)]:
+        x = sph.jittered_positions(n, 0.3, seed=n)
+        h = sph.smoothing_length(x, eta)
+        per_particle = sph.adaptive_smoothing_lengths(x, 1.0, eta).h
+        iterations = sph.adaptive_smoothing_lengths(x, 1.0, eta).iterations
+        times = {
+            "open": median_time(lambda x=x, h=h: sph.density(x, h)),
+            "mirror": median_time(lambda x=x, h=h: sph.density(x, h, boundary="mirror")),
+            "periodic": median_time(lambda x=x, h=h: sph.density(x, h, boundary="periodic")),
+            "shepard": median_time(lambda x=x, h=h: sph.shepard_density(x, h)),
+            "array h": median_time(lambda x=x, h=per_particle: sph.density(x, h)),
+            "M6": median_time(  # at the eta that matches M4's width
+                lambda x=x: sph.density(
+                    x, sph.smoothing_length(x, sph.matched_eta("M6", eta)), kernel="M6"
+                )
+            ),
+            "adaptive": median_time(
+                lambda x=x: sph.adaptive_smoothing_lengths(x, 1.0, eta), max_repeats=3
+            ),
+        }
+        ratios = " ".join(f"{times[k] / times['open']:.1f}" for k in times if k != "open")
+        print(
+            f"{n:>10} "
+            + " ".join(f"{1e3 * times[k]:9.2f}" for k in list(times)[:-1])
+            + f" {1e3 * times['adaptive']:11.2f} {iterations:>6}   {ratios}"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--max-exponent", type=int, default=7, help="largest N is 10^this")
@@ -157,6 +195,8 @@ def main() -> None:
                 f"{fmt(t_h)} {peak:9.1f}"
             )
             rows[layout].append((n, t_fast, t_base, t_brute, t_h))
+
+    beyond(args.eta, min(args.max_exponent, 6))
 
     OUTPUT.mkdir(exist_ok=True)
     import matplotlib
