@@ -16,7 +16,7 @@ Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "perio
 and per-particle smoothing lengths (:func:`adaptive_smoothing_lengths`).
 """
 
-from .adaptive import AdaptiveSmoothing, adaptive_smoothing_lengths
+from .adaptive import AdaptiveSmoothing, adaptive_smoothing_lengths, newton_update
 from .density import (
     BOUNDARIES,
     DensitySweep,
@@ -79,6 +79,7 @@ __all__ = [
     "matched_eta",
     "nearest_neighbour_distances",
     "neighbour_counts",
+    "newton_update",
     "plot_density_sweep",
     "random_positions",
     "read_results",

@@ -30,7 +30,7 @@ from .kernels import M4, Kernel, get_kernel
 from .neighbours import sorted_order, support_reach
 from .particles import smoothing_length
 
-__all__ = ["AdaptiveSmoothing", "adaptive_smoothing_lengths"]
+__all__ = ["AdaptiveSmoothing", "adaptive_smoothing_lengths", "newton_update"]
 
 
 @dataclass(frozen=True)
@@ -50,6 +50,39 @@ class AdaptiveSmoothing:
     h: np.ndarray
     rho: np.ndarray
     iterations: int
+
+
+def newton_update(h: Any, rho: Any, drho_dh: Any, eta: float, m: Any = 1.0) -> np.ndarray:
+    """One Newton-Raphson step for h (1D), clamped to [0.8 h, 1.2 h] as in Phantom.
+
+    With :math:`f(h) = \\rho(h) - \\eta m / h` and :math:`f'(h) = \\partial\\rho/\\partial h
+    + \\eta m / h^2`, the step is :math:`h - f / f'`, limited to 20 % either way.
+
+    Parameters
+    ----------
+    h : array_like
+        Current smoothing lengths, > 0.
+    rho : array_like
+        :math:`\\rho_i(h_i)`, the density each particle gets with its current h.
+    drho_dh : array_like
+        :math:`\\partial \\rho_i / \\partial h_i`.
+    eta : float
+        The parameter of h = eta m / rho.
+    m : float or array_like, default 1.0
+        The particles' masses.
+
+    Returns
+    -------
+    numpy.ndarray
+        The new smoothing lengths (a step with f' = 0 goes 20 % the way the sign of f says).
+    """
+    h = np.asarray(h, dtype=float)
+    target = eta * np.asarray(m, dtype=float) / h  # the rho that h stands for
+    f = np.asarray(rho, dtype=float) - target
+    slope = np.asarray(drho_dh, dtype=float) + target / h
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.where(slope != 0, h - f / slope, np.where(f > 0, 0.8 * h, 1.2 * h))
+    return np.clip(step, 0.8 * h, 1.2 * h)
 
 
 def adaptive_smoothing_lengths(
@@ -147,9 +180,8 @@ def adaptive_smoothing_lengths(
         slopes = _sums_at_points(sources, source_masses, targets, 1.0 / h_a, slope_shape, reach)
         rho_a = sigma / h_a * sums
         rho[active] = rho_a
-        target = eta * ms[active] / h_a  # rho that h_a stands for: m (eta / h)^d
-        f = rho_a - target
-        df = -sigma / h_a**2 * slopes + target / h_a
+        f = rho_a - eta * ms[active] / h_a
+        newton = newton_update(h_a, rho_a, -sigma / h_a**2 * slopes, eta, ms[active])
         # f < 0 means h is too small, f > 0 too large: keep a bracket [low, high] of the root
         low[active] = np.where(f < 0, np.maximum(low[active], h_a), low[active])
         high[active] = np.where(f >= 0, np.minimum(high[active], h_a), high[active])
@@ -157,10 +189,8 @@ def adaptive_smoothing_lengths(
         # which way the root lies: take the Newton step only when it goes that way, else the
         # largest allowed step that way; once the root is bracketed, bisect if Newton leaves it
         towards = np.where(f > 0, 0.8 * h_a, 1.2 * h_a)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            newton = h_a - f / df
-        right_way = np.isfinite(newton) & (np.sign(newton - h_a) == -np.sign(f))
-        new = np.clip(np.where(right_way, newton, towards), 0.8 * h_a, 1.2 * h_a)
+        right_way = np.sign(newton - h_a) == -np.sign(f)
+        new = np.where(right_way, newton, towards)
         bracketed = np.isfinite(high[active]) & (low[active] > 0)
         outside = bracketed & ~((new > low[active]) & (new < high[active]))
         new = np.where(outside, 0.5 * (low[active] + high[active]), new)

@@ -16,10 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from .density import density, edge_zone
-from .kernels import M4
+from .adaptive import newton_update
+from .density import density, edge_zone, shepard_density
+from .kernels import M4, get_kernel, matched_eta
 from .neighbours import neighbour_counts
-from .particles import smoothing_length, uniform_positions
+from .particles import jittered_positions, smoothing_length, uniform_positions
 
 __all__ = [
     "CheckFailed",
@@ -28,10 +29,16 @@ __all__ = [
     "check_density_field",
     "check_edge_ratio",
     "check_kernel",
+    "check_kernel_shape",
     "check_lattice_count",
+    "check_matched_eta",
+    "check_mirror_ghosts",
     "check_neighbours",
+    "check_newton_update",
+    "check_noise",
     "check_normalisation",
     "check_positions",
+    "check_shepard",
     "check_smoothing_length",
 ]
 
@@ -70,6 +77,26 @@ def _as_float_array(function: Callable[..., Any], result: Any, call: str) -> np.
         return np.asarray(result, dtype=float)
     except (TypeError, ValueError):
         raise CheckFailed(f"{call} returned {result!r}, which is not an array of numbers") from None
+
+
+def _compare(
+    call: str,
+    got: np.ndarray,
+    expected: np.ndarray,
+    at: np.ndarray,
+    label: str,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+) -> None:
+    """Raise CheckFailed at the first element of ``got`` that differs from ``expected``."""
+    if got.shape != expected.shape:
+        raise CheckFailed(f"{call} returned {got.size} values; expected {expected.size}")
+    bad = np.flatnonzero(~np.isclose(got, expected, rtol=rtol, atol=atol))
+    if bad.size:
+        k = int(bad[0])
+        raise CheckFailed(
+            f"{call}: at {label} = {at[k]:.6g} got {got[k]:.8g}; expected {expected[k]:.8g}"
+        )
 
 
 def _passed(sentence: str) -> None:
@@ -357,17 +384,7 @@ def check_density_field(my_density_field: Callable[[Any, float, Any], Any]) -> N
         got = _as_float_array(
             my_density_field, _call(my_density_field, x.copy(), h, at.copy()), call
         )
-        expected = density(x, h, at=at)
-        if got.shape != expected.shape:
-            raise CheckFailed(
-                f"{call} returned {got.size} values; expected one per point, {at.size}"
-            )
-        bad = np.flatnonzero(~np.isclose(got, expected, rtol=1e-9, atol=1e-12))
-        if bad.size:
-            k = int(bad[0])
-            raise CheckFailed(
-                f"{call}: at x = {at[k]:.6g} got {got[k]:.8g}; expected {expected[k]:.8g}"
-            )
+        _compare(call, got, density(x, h, at=at), at, "x")
     _passed("your density field matches equation (1) at 240 points, inside and outside (0, 1).")
 
 
@@ -424,3 +441,162 @@ def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
                 f"{measured} particle(s) at each edge have a density that differs from the interior"
             )
     _passed(f"your prediction matches the measured edge zone for all {len(etas)} values of eta.")
+
+
+def check_mirror_ghosts(my_mirror_ghosts: Callable[[Any, float], Any]) -> None:
+    """Check ``my_mirror_ghosts(x, reach)``: the mirror images of the particles near the walls.
+
+    For the box [0, 1]: -x_i for every x_i < reach and 2 - x_i for every x_i > 1 - reach.
+
+    Parameters
+    ----------
+    my_mirror_ghosts : callable
+        The student's function; any order of the ghosts is accepted.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the first ghost that is missing or wrong.
+    """
+    rng = np.random.default_rng(17)
+    for _ in range(8):
+        x = rng.permutation(rng.random(int(rng.integers(3, 60))))
+        reach = float(rng.uniform(0.02, 0.4))
+        call = f"{my_mirror_ghosts.__name__}(<{x.size} positions>, {reach:.4g})"
+        result = _call(my_mirror_ghosts, x.copy(), reach)
+        got = np.sort(_as_float_array(my_mirror_ghosts, result, call))
+        expected = np.sort(np.concatenate([-x[x < reach], 2 - x[x > 1 - reach]]))
+        if got.size != expected.size:
+            raise CheckFailed(
+                f"{call} returned {got.size} ghost(s); expected {expected.size}: one for each "
+                f"particle within {reach:.4g} of a wall"
+            )
+        _compare(call, got, expected, np.arange(got.size), "ghost number")
+    _passed("your ghosts are the mirror images across x = 0 and x = 1, for 8 particle sets.")
+
+
+def check_shepard(my_shepard: Callable[[Any, float], Any]) -> None:
+    """Check ``my_shepard(x, h)``: the Shepard-normalised density, mass 1 per particle.
+
+    Parameters
+    ----------
+    my_shepard : callable
+        The student's function.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the first particle where it differs from the library by more than 1e-9.
+    """
+    rng = np.random.default_rng(19)
+    cases = [uniform_positions(50)]
+    cases += [rng.permutation(rng.random(int(rng.integers(5, 80)))) for _ in range(6)]
+    for x in cases:
+        h = smoothing_length(x, float(rng.uniform(1.0, 2.5)))
+        call = f"{my_shepard.__name__}(<{x.size} positions>, {h:.6g})"
+        got = _as_float_array(my_shepard, _call(my_shepard, x.copy(), h), call)
+        _compare(call, got, shepard_density(x, h), x, "x")
+    _passed(f"your Shepard density matches rho_i / sum_j (m_j/rho_j) W_ij on {len(cases)} sets.")
+
+
+def check_noise(my_noise: Callable[[int, float, float, int], Any]) -> None:
+    """Check ``my_noise(n, eta, amplitude, seed)``: rms of rho/n - 1, jittered, periodic walls.
+
+    Parameters
+    ----------
+    my_noise : callable
+        The student's function.
+
+    Raises
+    ------
+    CheckFailed
+        At the first case where it differs from the library by more than 1e-6 relative.
+    """
+    cases = [(200, 1.0, 0.3, 0), (500, 2.0, 0.3, 1), (300, 3.0, 0.2, 2), (400, 1.5, 0.45, 3)]
+    for n, eta, amplitude, seed in cases:
+        x = jittered_positions(n, amplitude, seed)
+        rho = density(x, smoothing_length(x, eta), boundary="periodic")
+        expected = float(np.sqrt(np.mean((rho / n - 1) ** 2)))
+        got = _call(my_noise, n, eta, amplitude, seed)
+        if np.ndim(got) != 0 or not math.isclose(float(got), expected, rel_tol=1e-6):
+            raise CheckFailed(
+                f"{my_noise.__name__}({n}, {eta:g}, {amplitude:g}, {seed}) returned {got!r}; "
+                f"expected {expected:.6f}"
+            )
+    _passed(f"your rms density error is right for {len(cases)} jittered lattices.")
+
+
+def check_newton_update(my_newton_update: Callable[..., Any]) -> None:
+    """Check ``my_newton_update(h, rho, drho_dh, eta, m)``: one clamped Newton-Raphson step.
+
+    Parameters
+    ----------
+    my_newton_update : callable
+        The student's step, for numpy arrays.
+
+    Raises
+    ------
+    CheckFailed
+        At the first element that differs from the library's step.
+    """
+    rng = np.random.default_rng(23)
+    h = rng.uniform(0.5, 2.0, 200)
+    m = rng.uniform(0.5, 2.0, 200)
+    rho = 1.2 * m / h * rng.uniform(0.7, 1.3, 200)  # near the target, some far: clamped
+    drho_dh = -rho / h * rng.uniform(0.2, 1.5, 200)
+    call = f"{my_newton_update.__name__}(h, rho, drho_dh, 1.2, m)"
+    result = _call(my_newton_update, h.copy(), rho.copy(), drho_dh.copy(), 1.2, m.copy())
+    got = _as_float_array(my_newton_update, result, call)
+    _compare(call, got, newton_update(h, rho, drho_dh, 1.2, m), h, "h")
+    _passed("your Newton-Raphson step, clamped to [0.8 h, 1.2 h], matches on 200 particles.")
+
+
+def check_kernel_shape(my_shape: Callable[[Any], Any], kernel: str) -> None:
+    """Check ``my_shape(q)`` against the dimensionless shape w(q) of a library kernel.
+
+    Parameters
+    ----------
+    my_shape : callable
+        The student's w(q) for a numpy array of q >= 0.
+    kernel : str
+        The kernel's name, for example ``"M6"``.
+
+    Raises
+    ------
+    CheckFailed
+        At the first q where it differs.
+    """
+    reference = get_kernel(kernel)
+    q = np.linspace(0.0, reference.support + 1.0, 701)
+    call = f"{my_shape.__name__}(q)"
+    got = _as_float_array(my_shape, _call(my_shape, q.copy()), call)
+    _compare(call, got, reference.shape(q), q, "q")
+    _passed(
+        f"your shape matches {reference.name}'s w(q) at {q.size} points, "
+        f"0 <= q <= {reference.support + 1:g}."
+    )
+
+
+def check_matched_eta(my_matched_eta: Callable[[str, float], Any]) -> None:
+    """Check ``my_matched_eta(kernel, eta)``: the eta with the same kernel width as M4 at eta.
+
+    Parameters
+    ----------
+    my_matched_eta : callable
+        The student's function of a kernel name and M4's eta.
+
+    Raises
+    ------
+    CheckFailed
+        At the first case off by more than 1e-3 relative.
+    """
+    cases = [("M5", 1.2), ("M6", 1.2), ("WendlandC2", 1.2), ("Gaussian", 1.2), ("M6", 2.0)]
+    for name, eta in cases:
+        expected = matched_eta(name, eta)
+        got = _call(my_matched_eta, name, eta)
+        if np.ndim(got) != 0 or not math.isclose(float(got), expected, rel_tol=1e-3):
+            raise CheckFailed(
+                f"{my_matched_eta.__name__}({name!r}, {eta:g}) returned {got!r}; expected "
+                f"{expected:.4f} (eta times M4's width over {name}'s width)"
+            )
+    _passed(f"your matched eta is right for {len(cases)} kernels and etas, to 1e-3.")

@@ -27,14 +27,20 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 from PIL import Image
 
-from .density import density, edge_zone
-from .kernels import M4
+from .density import density, edge_zone, shepard_density
+from .kernels import KERNELS, M4, get_kernel
 from .neighbours import find_neighbours
-from .particles import nearest_neighbour_distances, smoothing_length, uniform_positions
+from .particles import (
+    jittered_positions,
+    nearest_neighbour_distances,
+    smoothing_length,
+    uniform_positions,
+)
 from .plotting import OKABE_ITO
 
 __all__ = [
     "DENSITY_N_OPTIONS",
+    "TREATMENTS",
     "Explorer",
     "PrecomputedSweep",
     "density_explorer",
@@ -364,8 +370,23 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
     return Explorer("The M4 kernel W(r, h)", figure, controls, update, [line, area, marks])
 
 
-def density_explorer(n: int = 100, eta: float = 1.2) -> Explorer:
+TREATMENTS = ("open", "mirror", "periodic", "shepard")
+"""Edge treatments offered by the density explorer: the three boundaries and Shepard."""
+
+
+def density_explorer(
+    n: int = 100,
+    eta: float = 1.2,
+    *,
+    treatment: str | None = None,
+    kernel: str | None = None,
+    jitter: float | None = None,
+) -> Explorer:
     """The live density of equation (1), rho / n against x, with an edge zoom (notebook 04).
+
+    Sliders for n and eta. The optional controls appear when given a starting value: an edge
+    ``treatment`` selector (open, mirror or periodic ghosts, Shepard; notebook 06), a ``jitter``
+    slider for disordered particles (notebook 07) and a ``kernel`` selector (notebook 08).
 
     Parameters
     ----------
@@ -373,6 +394,12 @@ def density_explorer(n: int = 100, eta: float = 1.2) -> Explorer:
         Initial number of particles; one of :data:`DENSITY_N_OPTIONS`.
     eta : float, default 1.2
         Initial eta (slider 0.5 to 3).
+    treatment : str, optional
+        Show the treatment selector, starting here; one of :data:`TREATMENTS`.
+    kernel : str, optional
+        Show the kernel selector, starting here; a name of ``sph_lib.KERNELS``.
+    jitter : float, optional
+        Show the jitter slider (0 to 0.45 spacings; seed 0), starting here.
 
     Returns
     -------
@@ -382,11 +409,11 @@ def density_explorer(n: int = 100, eta: float = 1.2) -> Explorer:
     Raises
     ------
     ValueError
-        If ``n`` is not one of :data:`DENSITY_N_OPTIONS`.
+        If ``n``, ``treatment``, ``kernel`` or ``jitter`` is not one of the offered values.
     """
     if n not in DENSITY_N_OPTIONS:
         raise ValueError(f"n must be one of {DENSITY_N_OPTIONS}, got {n!r}")
-    controls = {
+    controls: dict[str, widgets.ValueWidget] = {
         "n": widgets.SelectionSlider(
             options=DENSITY_N_OPTIONS,
             value=n,
@@ -396,6 +423,21 @@ def density_explorer(n: int = 100, eta: float = 1.2) -> Explorer:
         ),
         "eta": _float_slider("eta", eta, 0.5, 3.0, 0.05),
     }
+    if treatment is not None:
+        if treatment not in TREATMENTS:
+            raise ValueError(f"treatment must be one of {TREATMENTS}, got {treatment!r}")
+        controls["treatment"] = widgets.Dropdown(
+            options=TREATMENTS, value=treatment, description="edges", style=_SLIDER_STYLE
+        )
+    if kernel is not None:
+        kernel = get_kernel(kernel).name
+        controls["kernel"] = widgets.Dropdown(
+            options=tuple(KERNELS), value=kernel, description="kernel", style=_SLIDER_STYLE
+        )
+    if jitter is not None:
+        if not 0.0 <= jitter <= 0.45:
+            raise ValueError(f"jitter must be between 0 and 0.45, got {jitter!r}")
+        controls["jitter"] = _float_slider("jitter", jitter, 0.0, 0.45, 0.05)
     figure = Figure(figsize=(11, 4.2), layout="constrained")
     whole, edge = figure.subplots(1, 2, width_ratios=[2.2, 1], sharey=True)
     field_points = np.linspace(0.0, 1.0, 2001)
@@ -420,21 +462,36 @@ def density_explorer(n: int = 100, eta: float = 1.2) -> Explorer:
     edge.set_xlim(0, 12)
     whole.legend(loc="lower center", fontsize=9, framealpha=0.9)
 
-    def update(n: int, eta: float) -> str:
-        x = uniform_positions(n)
+    def update(
+        n: int, eta: float, treatment: str = "open", kernel: str = "M4", jitter: float = 0.0
+    ) -> str:
+        x = jittered_positions(n, jitter, seed=0) if jitter > 0 else uniform_positions(n)
         h = smoothing_length(x, eta)
-        rho = density(x, h) / n
+        options = {"kernel": kernel}
+        if treatment == "shepard":
+            rho = shepard_density(x, h, **options) / n
+        else:
+            rho = density(x, h, boundary=treatment, **options) / n
         zoom = field_points * 12 / n
         marker = "o" if n <= 200 else ""
         for ax, points, scale in ((whole, field_points, 1.0), (edge, zoom, n)):
-            lines[ax, "field"].set_data(points * scale, density(x, h, at=points) / n)
+            if treatment == "shepard":  # Shepard normalises at the particles only
+                lines[ax, "field"].set_data([], [])
+            else:
+                field = density(x, h, at=points, boundary=treatment, **options) / n
+                lines[ax, "field"].set_data(points * scale, field)
             lines[ax, "particles"].set_data(x * scale, rho)
             lines[ax, "particles"].set_marker(marker if ax is whole else "o")
+        text = f"n = {n}, &eta; = {eta:.2f}, h = {h:.4g}"
+        if len(controls) > 2:
+            text += f" ({kernel}, edges: {treatment}, jitter {jitter:.2f})"
+        if jitter > 0:
+            rms = float(np.sqrt(np.mean((rho - 1.0) ** 2)))
+            return text + f": rms error of &rho;/n over all particles {100 * rms:.2f} %"
         zone = edge_zone(x, rho)
-        middle = rho[n // 2]
         return (
-            f"n = {n}, &eta; = {eta:.2f}, h = {h:.4g}: interior &rho;/n = {middle:.5f}, "
-            f"edge &rho;/n = {rho[0]:.5f} (deficit {100 * zone.depth:.1f} %); "
+            text + f": interior &rho;/n = {rho[n // 2]:.5f}, "
+            f"edge &rho;/n = {rho[0]:.5f} (deficit {round(100 * zone.depth, 1) + 0.0:.1f} %); "
             f"{zone.affected} particle(s) at each edge differ from the interior"
         )
 
@@ -464,6 +521,10 @@ def _offline_player(html: str) -> str:
         lambda m: f'<span aria-hidden="true">{_PLAYER_ICONS.get(m[1], "?")}</span>',
         html,
     )
+
+
+def _shown(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, int | float) else str(value)
 
 
 class PrecomputedSweep:
@@ -545,7 +606,7 @@ def precomputed_sweep(
     def frame(k: int) -> list[Artist]:
         current = {**base, name: values[k]}
         explorer._update(**current)
-        label.set_text("  ".join(f"{key} = {value:g}" for key, value in current.items()))
+        label.set_text("  ".join(f"{key} = {_shown(value)}" for key, value in current.items()))
         return [label]
 
     try:
@@ -563,5 +624,5 @@ def precomputed_sweep(
         for artist in explorer._dynamic:
             artist.set_animated(True)
         explorer.set(**base)
-    shown = ", ".join(f"{v:g}" for v in values)
+    shown = ", ".join(_shown(v) for v in values)
     return PrecomputedSweep(player, f"{explorer.title}: precomputed sweep of {name} over {shown}")

@@ -138,3 +138,60 @@ def test_in_a_kernel_a_wrong_answer_shows_one_sentence_not_a_traceback():
     assert error.output_type == "error" and error.ename == "CheckFailed"
     assert len(error.traceback) == 1
     assert error.traceback[0].startswith("Not yet: my_kernel(0, 0.1) returned 318.30989; expected")
+
+
+def test_checks_beyond_the_exercise(capsys):
+    def ghosts(x, reach):
+        return np.concatenate([-x[x < reach], 2 - x[x > 1 - reach]])
+
+    def noise(n, eta, amplitude, seed):
+        x = sph.jittered_positions(n, amplitude, seed)
+        rho = sph.density(x, sph.smoothing_length(x, eta), boundary="periodic")
+        return float(np.sqrt(np.mean((rho / n - 1) ** 2)))
+
+    checks.check_mirror_ghosts(ghosts)
+    checks.check_shepard(sph.shepard_density)
+    checks.check_noise(noise)
+    checks.check_newton_update(sph.newton_update)
+    checks.check_kernel_shape(sph.M6.shape, "M6")
+    checks.check_matched_eta(sph.matched_eta)
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 6 and all(line.startswith("Correct: ") for line in out)
+
+    with pytest.raises(CheckFailed, match=r"returned \d+ ghost\(s\); expected \d+: one for each"):
+        checks.check_mirror_ghosts(lambda x, reach: -x[x < reach])
+    with pytest.raises(CheckFailed, match=r"my_plain\(<50 positions>, .*\): at x = 0.01 got"):
+
+        def my_plain(x, h):
+            return sph.density(x, h)
+
+        checks.check_shepard(my_plain)
+    with pytest.raises(CheckFailed, match=r"expected 0\.\d+"):
+        checks.check_noise(lambda n, eta, a, seed: 0.0)
+    with pytest.raises(CheckFailed, match=r"at h = .* got .* expected"):  # no clamp
+        checks.check_newton_update(
+            lambda h, rho, d, eta, m: h - (rho - eta * m / h) / (d + eta * m / h**2)
+        )
+    with pytest.raises(CheckFailed, match=r"at q = 0 got 1; expected 66"):
+        checks.check_kernel_shape(lambda q: np.maximum(1 - q / 3, 0), "M6")
+    with pytest.raises(CheckFailed, match=r"returned 1.2; expected 1.0733"):
+        checks.check_matched_eta(lambda name, eta: eta)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda stub: checks.check_mirror_ghosts(stub),
+        lambda stub: checks.check_shepard(stub),
+        lambda stub: checks.check_noise(stub),
+        lambda stub: checks.check_newton_update(stub),
+        lambda stub: checks.check_kernel_shape(stub, "M5"),
+        lambda stub: checks.check_matched_eta(stub),
+    ],
+)
+def test_new_checks_let_the_stub_through(call):
+    def stub(*_):
+        raise NotImplementedError("Exercise: replace this line with your solution")
+
+    with pytest.raises(NotImplementedError):
+        call(stub)
