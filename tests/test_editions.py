@@ -37,7 +37,7 @@ def test_strip_solutions_keeps_the_signature_and_indent():
 
 
 def test_every_instructor_notebook_has_at_least_two_exercises_with_checks():
-    assert len(INSTRUCTOR) == 5
+    assert len(INSTRUCTOR) == 8
     for path in INSTRUCTOR:
         cells = nbformat.read(path, as_version=4).cells
         exercises = [k for k, c in enumerate(cells) if c.cell_type == "code" and BEGIN in c.source]
