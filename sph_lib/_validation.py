@@ -96,19 +96,7 @@ def as_masses(value: Any, count: int, name: str = "m") -> float | np.ndarray:
         if mass < 0.0:
             raise ValueError(f"{name} must be >= 0, got {mass!r}")
         return mass
-    if array.shape != (count,):
-        raise ValueError(
-            f"{name} must be a scalar or hold one mass per particle ({count}), "
-            f"got an array of shape {array.shape}"
-        )
-    negative = array < 0.0
-    if negative.any():
-        first = int(np.flatnonzero(negative)[0])
-        raise ValueError(
-            f"{name} must be >= 0: {int(negative.sum())} mass(es) are negative "
-            f"(first at index {first}: {float(array[first])!r})"
-        )
-    return array
+    return _per_particle(array, count, name, "mass", array < 0.0, ">= 0", "mass(es) are negative")
 
 
 def as_smoothing_lengths(value: Any, count: int, name: str = "h") -> float | np.ndarray:
@@ -116,16 +104,22 @@ def as_smoothing_lengths(value: Any, count: int, name: str = "h") -> float | np.
     if np.ndim(value) == 0:
         return as_positive_scalar(value, name)
     array = _as_finite_array(value, name)
+    return _per_particle(array, count, name, "value", array <= 0.0, "> 0", "value(s) are not")
+
+
+def _per_particle(
+    array: np.ndarray, count: int, name: str, noun: str, bad: np.ndarray, rule: str, told: str
+) -> np.ndarray:
+    """``array`` if it holds one entry per particle and none is ``bad``; else a ValueError."""
     if array.shape != (count,):
         raise ValueError(
-            f"{name} must be a scalar or hold one value per particle ({count}), "
+            f"{name} must be a scalar or hold one {noun} per particle ({count}), "
             f"got an array of shape {array.shape}"
         )
-    bad = array <= 0.0
     if bad.any():
         first = int(np.flatnonzero(bad)[0])
         raise ValueError(
-            f"{name} must be > 0: {int(bad.sum())} value(s) are not "
+            f"{name} must be {rule}: {int(bad.sum())} {told} "
             f"(first at index {first}: {float(array[first])!r})"
         )
     return array
