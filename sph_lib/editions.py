@@ -2,8 +2,9 @@
 
 The notebooks in ``notebooks/`` are the instructor edition: every exercise's solution sits
 between ``### BEGIN SOLUTION`` and ``### END SOLUTION`` (the markers nbgrader uses). The student
-edition replaces each such block by a stub that raises ``NotImplementedError``, clears every
-output and execution count, and keeps everything else, check cells included.
+edition replaces each such block by a stub that raises ``NotImplementedError``, replaces each
+markdown cell tagged ``answers`` by its questions alone (kept in ``metadata.student_source``),
+clears every output and execution count, and keeps everything else, check cells included.
 
 Command line: ``python -m sph_lib.editions SOURCE_DIR TARGET_DIR`` (``make student``).
 """
@@ -57,7 +58,7 @@ def strip_solutions(source: str) -> str:
 
 
 class StudentEditionPreprocessor(Preprocessor):
-    """nbconvert preprocessor: solution blocks become stubs; everything else is kept."""
+    """nbconvert preprocessor: solution blocks become stubs, answer cells become questions."""
 
     def preprocess_cell(
         self, cell: Any, resources: dict[str, Any], index: int
@@ -78,6 +79,10 @@ class StudentEditionPreprocessor(Preprocessor):
         tuple
             The cell and the resources.
         """
+        if cell.cell_type == "markdown" and "answers" in cell.metadata.get("tags", []):
+            # the instructor's answers give way to the questions alone (metadata.student_source)
+            cell.source = cell.metadata.get("student_source", cell.source)
+        cell.metadata.pop("student_source", None)
         if cell.cell_type == "code" and BEGIN in cell.source:
             cell.source = strip_solutions(cell.source)
             cell.metadata.setdefault("tags", [])

@@ -1,5 +1,6 @@
 """The student edition: generated from the instructor notebooks, no solutions, checks kept."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -26,6 +27,26 @@ def student_dir(tmp_path_factory):
     assert result.returncode == 0, result.stderr
     assert f"student edition: {len(INSTRUCTOR)} notebook(s)" in result.stdout
     return target
+
+
+def assert_answers_removed(instructor, student):
+    """Each question stays; the instructor's answer after it does not."""
+    answered = re.findall(r"^\d+\. (\*[^*]+\*) (.+)$", instructor, flags=re.MULTILINE)
+    assert answered, "an answers cell without numbered questions"
+    for question, answer in answered:
+        assert question in student and answer not in student
+    assert "Answer each with evidence" in student
+
+
+def test_lessons_beyond_the_exercise_keep_their_answers_for_the_instructor():
+    tagged = [
+        path.name
+        for path in INSTRUCTOR
+        if any(
+            "answers" in c.metadata.get("tags", []) for c in nbformat.read(path, as_version=4).cells
+        )
+    ]
+    assert tagged == [p.name for p in INSTRUCTOR if p.name[:2] in ("06", "07", "08")]
 
 
 def test_strip_solutions_keeps_the_signature_and_indent():
@@ -57,7 +78,11 @@ def test_student_edition_has_no_solutions_and_no_outputs(student_dir):
         for mine, theirs in zip(instructor.cells, student.cells, strict=True):
             assert BEGIN not in theirs.source and END not in theirs.source
             if theirs.cell_type != "code":
-                assert theirs.source == mine.source
+                if "answers" in mine.metadata.get("tags", []):
+                    assert_answers_removed(mine.source, theirs.source)
+                else:
+                    assert theirs.source == mine.source
+                assert "student_source" not in theirs.metadata
                 continue
             assert theirs.outputs == [] and theirs.execution_count is None
             if BEGIN in mine.source:
