@@ -277,10 +277,11 @@ def particles_explorer(
     _style_axes(
         ax, title, "position x (dimensionless, box [0, 1])", "kernel weight (dimensionless)"
     )
-    ax.legend(loc="upper right", fontsize=9, ncol=2, framealpha=0.9)
     if not show_neighbours:
         friends.set_visible(False)
+        friends.set_label("_nolegend_")  # not drawn, so not in the legend either
         stems.set_visible(False)
+    ax.legend(loc="upper right", fontsize=9, ncol=2, framealpha=0.9)
 
     def update(n: int, eta: float, particle: int) -> str:
         controls["particle"].max = n - 1
@@ -599,7 +600,19 @@ def precomputed_sweep(
         raise ValueError("values must hold at least one value, got none")
     base = explorer.values()
     figure = explorer.figure
-    label = figure.text(0.005, 0.995, "", ha="left", va="top", fontsize=11, color="0.2")
+    axes = figure.axes[0]  # the label sits inside the first axes, clear of every title
+    label = axes.text(
+        0.015,
+        0.97,
+        "",
+        transform=axes.transAxes,
+        ha="left",
+        va="top",
+        fontsize=11,
+        color="0.1",
+        zorder=10,
+        bbox={"facecolor": "white", "edgecolor": "0.6", "alpha": 0.85},
+    )
     for artist in explorer._dynamic:
         artist.set_animated(False)  # full frames: every artist drawn by savefig
 
