@@ -6,7 +6,8 @@ The exercise defines particle j as a neighbour of i when :math:`|r_{ij}| \\le 2h
 Round-off at exactly 2h. On a lattice at integer eta, a neighbour sits at exactly 2h in exact
 arithmetic, but h and :math:`x_j - x_i` carry round-off of a few units in the last place, so a
 strict floating-point ``<=`` keeps or drops it by chance (for 11 lattice points with spacing 0.1
-and eta = 2, h comes out as 0.19999999999999993 and the neighbour at 4 spacings is dropped).
+and eta = 2, h comes out as 0.19999999999999998, and a strict test finds 7 neighbours of the
+middle point instead of 9: both at 4 spacings are dropped).
 This library decides on purpose: the support boundary is closed and tested with a tolerance of
 ``ROUND_OFF * (R h + max|x|)``, with ``ROUND_OFF`` = 8 machine epsilons, so such a neighbour is
 always counted. The tolerance is a few 1e-15 in absolute terms, far below any particle spacing
