@@ -29,8 +29,11 @@ $(STAMP): environment.txt pyproject.toml
 	$(BIN)/python -m pip install --disable-pip-version-check -q -r environment.txt
 	@touch $@
 
+# JupyterLab refuses to run as root (containers, CI) unless told; harmless for other users
+ROOT_FLAG := $(if $(filter 0,$(shell id -u)),--allow-root)
+
 lab: $(STAMP)
-	$(BIN)/jupyter lab --notebook-dir=notebooks --port=$(PORT)
+	$(BIN)/jupyter lab --notebook-dir=notebooks --port=$(PORT) $(ROOT_FLAG)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
