@@ -58,7 +58,15 @@ def strip_solutions(source: str) -> str:
 
 
 class StudentEditionPreprocessor(Preprocessor):
-    """nbconvert preprocessor: solution blocks become stubs, answer cells become questions."""
+    """The nbconvert preprocessor of the student edition.
+
+    Solution blocks become stubs and answer cells become their questions.
+
+    Parameters
+    ----------
+    **kw
+        Passed to :class:`nbconvert.preprocessors.Preprocessor`.
+    """
 
     def preprocess_cell(
         self, cell: Any, resources: dict[str, Any], index: int
@@ -70,7 +78,7 @@ class StudentEditionPreprocessor(Preprocessor):
         cell : nbformat.NotebookNode
             The cell.
         resources : dict
-            nbconvert's resources, passed through.
+            The resources of nbconvert, passed through.
         index : int
             The cell's position in the notebook.
 

@@ -52,7 +52,7 @@ class Asset:
     Parameters
     ----------
     package : str
-        npm package name.
+        The npm package's name.
     version : str
         Exact version.
     member : str

@@ -10,7 +10,7 @@ import pytest
 from numpydoc.validate import validate
 
 import sph_lib
-from sph_lib import cli
+from sph_lib import adaptive, checks, cli, editions, io, reports, widgets
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -19,13 +19,34 @@ PUBLIC = [
     for name in sph_lib.__all__
     if inspect.isfunction(getattr(sph_lib, name)) or inspect.isclass(getattr(sph_lib, name))
 ]
+# the modules the notebooks, the reports and the command line use, beside the top-level names
+NOTEBOOK_MODULES = [widgets, checks, editions, reports, adaptive, cli, io]
+PUBLIC += [
+    getattr(module, name)
+    for module in NOTEBOOK_MODULES
+    for name in module.__all__
+    if inspect.isclass(getattr(module, name))
+    and getattr(module, name) not in PUBLIC
+    and getattr(module, name).__module__ == module.__name__
+]
+MODULE_FUNCTIONS = [
+    getattr(module, name)
+    for module in NOTEBOOK_MODULES
+    for name in module.__all__
+    if inspect.isfunction(getattr(module, name))
+    and getattr(module, name).__module__ == module.__name__
+]
+
 PUBLIC_FUNCTIONS = [
     *[f for f in PUBLIC if inspect.isfunction(f)],
     sph_lib.Kernel.normalisation,
     sph_lib.Kernel.__call__,
     sph_lib.DensitySweep.edge_and_interior,
-    cli.main,
-    cli.build_parser,
+    *[f for f in MODULE_FUNCTIONS if f not in PUBLIC],
+    widgets.Explorer.refresh,
+    widgets.Explorer.render,
+    widgets.Explorer.set,
+    widgets.Explorer.values,
 ]
 
 # numpydoc checks that must pass: docstring present, a summary, every parameter documented
