@@ -41,6 +41,14 @@ CASES = [
         lambda: widgets.density_explorer(),
         [{"n": 100}, {"n": 1000}, {"n": 10_000}, {"n": 10_000, "eta": 3.0}],
     ),
+    (
+        "density+",  # lessons 06-08: every optional control, the heaviest settings
+        lambda: widgets.density_explorer(treatment="open", kernel="M4", jitter=0.0),
+        [
+            {"n": 10_000, "treatment": "shepard", "kernel": "M6", "jitter": 0.3},
+            {"n": 10_000, "treatment": "mirror", "kernel": "Gaussian", "eta": 3.0},
+        ],
+    ),
 ]
 
 
