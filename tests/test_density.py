@@ -5,7 +5,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -147,7 +147,10 @@ positions = hnp.arrays(
 )
 
 
-@given(positions, st.floats(1e-3, 0.5), st.floats(0, 10))
+# masses are normal floats: a subnormal mass (5e-324, found by hypothesis) has too few bits
+# for m W(0) to be compared to 1e-12, whatever the code does
+@given(positions, st.floats(1e-3, 0.5), st.floats(0, 10, allow_subnormal=False))
+@example(np.array([0.0]), 0.5, 1e-300)
 def test_property_fast_equals_bruteforce(x, h, m):
     fast = sph.density(x, h, m)
     slow = sph.density_bruteforce(x, h, m)
