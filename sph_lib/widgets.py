@@ -474,14 +474,15 @@ def density_explorer(
         else:
             rho = density(x, h, boundary=treatment, **options) / n
         zoom = field_points * 12 / n
+        shown = int(np.searchsorted(x, 13 / n)) + 1  # the zoom shows only the first 12 spacings
         marker = "o" if n <= 200 else ""
-        for ax, points, scale in ((whole, field_points, 1.0), (edge, zoom, n)):
+        for ax, points, scale, count in ((whole, field_points, 1.0, n), (edge, zoom, n, shown)):
             if treatment == "shepard":  # Shepard normalises at the particles only
                 lines[ax, "field"].set_data([], [])
             else:
                 field = density(x, h, at=points, boundary=treatment, **options) / n
                 lines[ax, "field"].set_data(points * scale, field)
-            lines[ax, "particles"].set_data(x * scale, rho)
+            lines[ax, "particles"].set_data(x[:count] * scale, rho[:count])
             lines[ax, "particles"].set_marker(marker if ax is whole else "o")
         text = f"n = {n}, &eta; = {eta:.2f}, h = {h:.4g}"
         if len(controls) > 2:
