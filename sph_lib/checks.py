@@ -99,6 +99,21 @@ def _compare(
         )
 
 
+def _matches(got: Any, expected: float, rel_tol: float = 0.0) -> bool:
+    """Whether a student's answer is one real number close to ``expected`` (equal if rel_tol=0).
+
+    Anything else (an array, a string, None) is simply not a match: the check then says what
+    came back, rather than failing inside ``float()``.
+    """
+    if np.ndim(got) != 0 or isinstance(got, str | bytes | bool | np.bool_):
+        return False
+    try:
+        value = float(got)
+    except (TypeError, ValueError):
+        return False
+    return value == expected if rel_tol == 0.0 else math.isclose(value, expected, rel_tol=rel_tol)
+
+
 def _passed(sentence: str) -> None:
     print(f"Correct: {sentence}")
 
@@ -165,11 +180,9 @@ def check_smoothing_length(my_smoothing_length: Callable[[Any, float], Any]) -> 
         call = f"{my_smoothing_length.__name__}({_short(x)}, {eta:.4g})"
         got = _call(my_smoothing_length, x.copy(), eta)
         expected = smoothing_length(x, eta)
-        if not (np.ndim(got) == 0 and math.isclose(float(got), expected, rel_tol=1e-9)):
+        if not _matches(got, expected, rel_tol=1e-9):
             hint = ""
-            if np.ndim(got) == 0 and math.isclose(
-                float(got), eta * np.mean(np.diff(np.sort(x))), rel_tol=1e-9
-            ):
+            if _matches(got, eta * np.mean(np.diff(np.sort(x))), rel_tol=1e-9):
                 hint = " (that is eta times the mean gap to the right-hand neighbour; use each "
                 hint += "particle's nearest neighbour on either side)"
             raise CheckFailed(f"{call} returned {got!r}; expected {expected:.10g}{hint}")
@@ -241,7 +254,7 @@ def check_normalisation(my_normalisation: Callable[[int], Any]) -> None:
         call = f"{my_normalisation.__name__}({dim})"
         got = _call(my_normalisation, dim)
         expected = M4.normalisation(dim)
-        if np.ndim(got) != 0 or not math.isclose(float(got), expected, rel_tol=1e-6):
+        if not _matches(got, expected, rel_tol=1e-6):
             raise CheckFailed(
                 f"{call} returned {got!r}; expected sigma_{dim} = {text} = {expected:.8g}"
             )
@@ -314,7 +327,7 @@ def check_lattice_count(my_lattice_count: Callable[[float], Any]) -> None:
     for eta in etas:
         counted = int(neighbour_counts(x, smoothing_length(x, eta))[200])
         got = _call(my_lattice_count, eta)
-        if np.ndim(got) != 0 or float(got) != counted:
+        if not _matches(got, counted):
             raise CheckFailed(
                 f"{my_lattice_count.__name__}({eta:g}) returned {got!r}; a lattice particle has "
                 f"{counted} neighbours within 2h at eta = {eta:g}, itself included"
@@ -407,7 +420,7 @@ def check_edge_ratio(my_edge_ratio: Callable[[int, float], Any]) -> None:
         rho = density(x, smoothing_length(x, eta))
         expected = rho[0] / rho[n // 2]
         got = _call(my_edge_ratio, n, eta)
-        if np.ndim(got) != 0 or not math.isclose(float(got), expected, rel_tol=1e-6):
+        if not _matches(got, expected, rel_tol=1e-6):
             raise CheckFailed(
                 f"{my_edge_ratio.__name__}({n}, {eta:g}) returned {got!r}; expected {expected:.6f}"
             )
@@ -435,7 +448,7 @@ def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
     for eta in etas:
         measured = edge_zone(x, density(x, smoothing_length(x, eta))).affected
         got = _call(my_affected_count, eta)
-        if np.ndim(got) != 0 or float(got) != measured:
+        if not _matches(got, measured):
             raise CheckFailed(
                 f"{my_affected_count.__name__}({eta:g}) returned {got!r}; at eta = {eta:g}, "
                 f"{measured} particle(s) at each edge have a density that differs from the interior"
@@ -518,7 +531,7 @@ def check_noise(my_noise: Callable[[int, float, float, int], Any]) -> None:
         rho = density(x, smoothing_length(x, eta), boundary="periodic")
         expected = float(np.sqrt(np.mean((rho / n - 1) ** 2)))
         got = _call(my_noise, n, eta, amplitude, seed)
-        if np.ndim(got) != 0 or not math.isclose(float(got), expected, rel_tol=1e-6):
+        if not _matches(got, expected, rel_tol=1e-6):
             raise CheckFailed(
                 f"{my_noise.__name__}({n}, {eta:g}, {amplitude:g}, {seed}) returned {got!r}; "
                 f"expected {expected:.6f}"
@@ -594,7 +607,7 @@ def check_matched_eta(my_matched_eta: Callable[[str, float], Any]) -> None:
     for name, eta in cases:
         expected = matched_eta(name, eta)
         got = _call(my_matched_eta, name, eta)
-        if np.ndim(got) != 0 or not math.isclose(float(got), expected, rel_tol=1e-3):
+        if not _matches(got, expected, rel_tol=1e-3):
             raise CheckFailed(
                 f"{my_matched_eta.__name__}({name!r}, {eta:g}) returned {got!r}; expected "
                 f"{expected:.4f} (eta times M4's width over {name}'s width)"

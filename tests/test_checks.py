@@ -195,3 +195,13 @@ def test_new_checks_let_the_stub_through(call):
 
     with pytest.raises(NotImplementedError):
         call(stub)
+
+
+@pytest.mark.parametrize("answer", ["about 0.8", None, [0.8, 0.8], True])
+def test_a_non_number_answer_gets_a_sentence_not_a_traceback(answer):
+    with pytest.raises(CheckFailed, match=r"my_ratio\(100, 1\) returned .*; expected 0.83"):
+
+        def my_ratio(n, eta):
+            return answer
+
+        checks.check_edge_ratio(my_ratio)
