@@ -176,8 +176,9 @@ def adaptive_smoothing_lengths(
         h_a = h[active]
         reach = support_reach(h_a, kernel, scale)
         targets = xs[active]
-        sums = _sums_at_points(sources, source_masses, targets, 1.0 / h_a, kernel.shape, reach)
-        slopes = _sums_at_points(sources, source_masses, targets, 1.0 / h_a, slope_shape, reach)
+        sums, slopes = _sums_at_points(
+            sources, source_masses, targets, 1.0 / h_a, (kernel.shape, slope_shape), reach
+        )
         rho_a = sigma / h_a * sums
         rho[active] = rho_a
         f = rho_a - eta * ms[active] / h_a

@@ -255,16 +255,19 @@ def _sums_at_points(
     ms: float | np.ndarray,
     targets: np.ndarray,
     inv_h: float | np.ndarray,
-    shape: ShapeFunction,
+    shape: ShapeFunction | tuple[ShapeFunction, ...],
     reach: float | np.ndarray,
 ) -> np.ndarray:
     """sum_j m_j w(|t - x_j| / h) at each target t, over its searchsorted window of xs.
 
     ``inv_h`` and ``reach`` are one value for all targets, or one per target (gather form).
+    Given a tuple of shapes, the windows and distances are found once and one row of sums is
+    returned per shape (the adaptive solver needs w and d w + q w' of the same pairs).
     """
+    shapes = shape if isinstance(shape, tuple) else (shape,)
     scalar_mass = np.ndim(ms) == 0
     per_target = np.ndim(inv_h) != 0
-    sums = np.zeros(targets.size)
+    sums = np.zeros((len(shapes), targets.size))
     for start in range(0, targets.size, BLOCK):
         block = slice(start, start + BLOCK)
         t = targets[block]
@@ -276,11 +279,15 @@ def _sums_at_points(
         k = 0
         while active.size:
             j = first[active] + k
-            w = shape(np.abs(xs[j] - t[active]) * (ih[active] if per_target else ih))
-            sums[start + active] += w if scalar_mass else ms[j] * w
+            q = np.abs(xs[j] - t[active]) * (ih[active] if per_target else ih)
+            for row, function in zip(sums, shapes, strict=True):
+                w = function(q)
+                row[start + active] += w if scalar_mass else ms[j] * w
             k += 1
             active = active[width[active] > k]
-    return sums * ms if scalar_mass else sums
+    if scalar_mass:
+        sums *= ms
+    return sums if isinstance(shape, tuple) else sums[0]
 
 
 def shepard_density(
