@@ -50,10 +50,10 @@ notebooks: $(STAMP)
 		--ExecutePreprocessor.kernel_name=python3 --ExecutePreprocessor.timeout=120 $(LESSONS)
 
 student: $(STAMP)
-	$(BIN)/python -m sph_lib.editions notebooks student
+	$(BIN)/python -m sph_lib.course.editions notebooks student
 
 report: $(STAMP)
-	$(BIN)/python -m sph_lib.reports $(NOTEBOOKS) --out $(REPORTS) $(if $(ALLOW_ERRORS),--allow-errors)
+	$(BIN)/python -m sph_lib.course.reports $(NOTEBOOKS) --out $(REPORTS) $(if $(ALLOW_ERRORS),--allow-errors)
 
 app: $(STAMP)
 	@echo "density explorer: http://localhost:$(APP_PORT)/ (Ctrl-C to stop)"

@@ -1,6 +1,6 @@
 """Benchmark of the slider explorers' callbacks, and of the notebooks' run times.
 
-For each explorer of ``sph_lib.widgets`` and several slider positions (n up to 10^4 for the
+For each explorer of ``sph_lib.course.widgets`` and several slider positions (n up to 10^4 for the
 density explorer) it prints the median time of one callback, split into the computation and
 the redraw to PNG, against a baseline in the same process: the same update followed by a full
 ``Figure.savefig`` (the naive way: redraw everything, axes, ticks and text included; a lower
@@ -24,7 +24,7 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
-from sph_lib import widgets
+from sph_lib.course import widgets
 
 ROOT = Path(__file__).resolve().parents[1]
 

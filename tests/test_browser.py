@@ -81,7 +81,14 @@ def new_page(browser, allowed=LOCAL):
 def reports(tmp_path_factory):
     out = tmp_path_factory.mktemp("reports")
     result = subprocess.run(
-        [sys.executable, "-m", "sph_lib.reports", str(ROOT / "notebooks"), "--out", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "sph_lib.course.reports",
+            str(ROOT / "notebooks"),
+            "--out",
+            str(out),
+        ],
         capture_output=True,
         text=True,
         timeout=600,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import sph_lib as sph
-from sph_lib import checks
-from sph_lib.checks import CheckFailed
+from sph_lib.course import checks
+from sph_lib.course.checks import CheckFailed
 
 
 def right_kernel(r, h):
@@ -127,7 +127,7 @@ def test_in_a_kernel_a_wrong_answer_shows_one_sentence_not_a_traceback():
     notebook = nbformat.v4.new_notebook(
         cells=[
             nbformat.v4.new_code_cell(
-                "import math\nfrom sph_lib import checks\n"
+                "import math\nfrom sph_lib.course import checks\n"
                 "def my_kernel(r, h):\n    return 1 / (math.pi * h**3)\n"
             ),
             nbformat.v4.new_code_cell("checks.check_kernel(my_kernel)"),

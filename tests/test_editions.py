@@ -9,7 +9,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-from sph_lib.editions import BEGIN, END, STUB, strip_solutions
+from sph_lib.course.editions import BEGIN, END, STUB, strip_solutions
 
 ROOT = Path(__file__).resolve().parents[1]
 INSTRUCTOR = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
@@ -19,7 +19,7 @@ INSTRUCTOR = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 def student_dir(tmp_path_factory):
     target = tmp_path_factory.mktemp("student")
     result = subprocess.run(
-        [sys.executable, "-m", "sph_lib.editions", str(ROOT / "notebooks"), str(target)],
+        [sys.executable, "-m", "sph_lib.course.editions", str(ROOT / "notebooks"), str(target)],
         capture_output=True,
         text=True,
         timeout=120,

@@ -8,7 +8,7 @@ import nbformat
 import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
-from sph_lib.reports import ASSETS, asset_cache, notebook_title_and_summary
+from sph_lib.course.reports import ASSETS, asset_cache, notebook_title_and_summary
 
 
 def make_notebook(path, title, *codes, summary="A one-line summary."):
@@ -26,7 +26,7 @@ def make_notebook(path, title, *codes, summary="A one-line summary."):
 
 def run_reports(*args):
     return subprocess.run(
-        [sys.executable, "-m", "sph_lib.reports", *map(str, args)],
+        [sys.executable, "-m", "sph_lib.course.reports", *map(str, args)],
         capture_output=True,
         text=True,
         timeout=300,

@@ -10,7 +10,8 @@ import pytest
 from numpydoc.validate import validate
 
 import sph_lib
-from sph_lib import adaptive, checks, cli, editions, io, reports, widgets
+from sph_lib import adaptive, cli, io
+from sph_lib.course import checks, editions, reports, widgets
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -118,3 +119,16 @@ def test_type_hints(function):
     ]
     assert not missing, f"{function.__qualname__}: parameters without a type hint: {missing}"
     assert signature.return_annotation is not inspect.Signature.empty
+
+
+def test_physics_imports_nothing_of_the_course():
+    """The SPH library (kernels, particles, ... cli) never imports ``sph_lib.course``."""
+    course_import = re.compile(
+        r"^\s*(from|import)\s+(sph_lib\.course|\.course|\.\s+import\s+course)"
+    )
+    offenders = [
+        path.name
+        for path in sorted((ROOT / "sph_lib").glob("*.py"))
+        if any(course_import.match(line) for line in path.read_text().splitlines())
+    ]
+    assert offenders == [], f"physics modules importing the course machinery: {offenders}"

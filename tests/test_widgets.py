@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sph_lib import widgets
+from sph_lib.course import widgets
 
 
 def artist_count(explorer):

@@ -1,4 +1,6 @@
-"""HTML reports of the notebooks that work offline: ``make report`` / ``python -m sph_lib.reports``.
+"""HTML reports of the notebooks that work offline (``make report``).
+
+Command line: ``python -m sph_lib.course.reports``.
 
 Each notebook is executed top to bottom in a fresh ``python3`` kernel (widget state saved) and
 exported with nbconvert's HTML exporter through the template in ``report_template/``. That
@@ -38,7 +40,7 @@ from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 from nbconvert import HTMLExporter
 
-from .io import atomic_write
+from ..io import atomic_write
 
 __all__ = ["ASSETS", "Asset", "asset_cache", "build_reports", "fetch_assets", "main"]
 
@@ -364,7 +366,7 @@ def _collect(arguments: Sequence[str]) -> list[Path]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: ``python -m sph_lib.reports [NOTEBOOK_OR_DIR ...] --out DIR``.
+    """Command line: ``python -m sph_lib.course.reports [NOTEBOOK_OR_DIR ...] --out DIR``.
 
     Parameters
     ----------
@@ -377,7 +379,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         0 on success, 1 when a notebook fails, 2 on bad arguments.
     """
     parser = argparse.ArgumentParser(
-        prog="python -m sph_lib.reports",
+        prog="python -m sph_lib.course.reports",
         description="Execute notebooks and export offline HTML reports plus an index.",
     )
     parser.add_argument(

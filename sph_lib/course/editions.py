@@ -6,7 +6,7 @@ edition replaces each such block by a stub that raises ``NotImplementedError``, 
 markdown cell tagged ``answers`` by its questions alone (kept in ``metadata.student_source``),
 clears every output and execution count, and keeps everything else, check cells included.
 
-Command line: ``python -m sph_lib.editions SOURCE_DIR TARGET_DIR`` (``make student``).
+Command line: ``python -m sph_lib.course.editions SOURCE_DIR TARGET_DIR`` (``make student``).
 """
 
 from __future__ import annotations
@@ -140,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     args = list(sys.argv[1:] if argv is None else argv)
     if len(args) != 2 or not Path(args[0]).is_dir():
-        print("usage: python -m sph_lib.editions SOURCE_DIR TARGET_DIR", file=sys.stderr)
+        print("usage: python -m sph_lib.course.editions SOURCE_DIR TARGET_DIR", file=sys.stderr)
         return 2
     source, target = Path(args[0]), Path(args[1])
     notebooks = sorted(source.glob("[0-9][0-9]_*.ipynb"))

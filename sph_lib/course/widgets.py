@@ -27,16 +27,16 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 from PIL import Image
 
-from .density import density, edge_zone, shepard_density
-from .kernels import KERNELS, M4, get_kernel
-from .neighbours import find_neighbours
-from .particles import (
+from ..density import density, edge_zone, shepard_density
+from ..kernels import KERNELS, M4, get_kernel
+from ..neighbours import find_neighbours
+from ..particles import (
     jittered_positions,
     nearest_neighbour_distances,
     smoothing_length,
     uniform_positions,
 )
-from .plotting import OKABE_ITO
+from ..plotting import OKABE_ITO
 
 __all__ = [
     "DENSITY_N_OPTIONS",

@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from .adaptive import newton_update
-from .density import density, edge_zone, shepard_density
-from .kernels import M4, get_kernel, matched_eta
-from .neighbours import neighbour_counts
-from .particles import jittered_positions, smoothing_length, uniform_positions
+from ..adaptive import newton_update
+from ..density import density, edge_zone, shepard_density
+from ..kernels import M4, get_kernel, matched_eta
+from ..neighbours import neighbour_counts
+from ..particles import jittered_positions, smoothing_length, uniform_positions
 
 __all__ = [
     "CheckFailed",

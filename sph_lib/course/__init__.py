@@ -1,0 +1,10 @@
+"""The course machinery around the SPH library: nothing here is physics.
+
+* :mod:`sph_lib.course.widgets` - the slider explorers and precomputed sweeps of the lessons;
+* :mod:`sph_lib.course.checks` - the self-checks of the exercises;
+* :mod:`sph_lib.course.editions` - the student edition (solutions stubbed, outputs cleared);
+* :mod:`sph_lib.course.reports` - offline HTML reports of the notebooks.
+
+The physics (``sph_lib.kernels``, ``particles``, ``neighbours``, ``density``, ``adaptive``,
+``io``, ``plotting``, ``cli``) imports nothing from here.
+"""
