@@ -295,15 +295,27 @@ def shepard_density(
     h: Any,
     m: Any = 1.0,
     *,
+    volumes: Any = None,
     kernel: Kernel | str = M4,
     boundary: str = "open",
     box: Any = (0.0, 1.0),
 ) -> np.ndarray:
-    """Shepard-normalised density: :math:`\\rho_i / \\sum_j (m_j / \\rho_j) W_{ij}` (Shepard 1968).
+    """Shepard-normalised density :math:`\\sum_j m_j W_{ij} / \\sum_j V_j W_{ij}` (Shepard 1968).
 
-    The sum :math:`\\sum_j V_j W_{ij}` with volumes :math:`V_j = m_j / \\rho_j` would be 1
-    for a complete kernel; near an open edge it is less, because neighbours are missing.
-    Dividing by it corrects much of the edge deficit of equation (1) without ghosts.
+    A normalised interpolation of :math:`m_j / V_j`: the denominator is the kernel sum that
+    would be 1 for a complete kernel, so dividing by it removes any error that the numerator
+    and the denominator share, such as neighbours missing beyond an open edge. The result
+    reproduces a constant :math:`m_j / V_j` exactly, whatever the neighbours (zeroth-order
+    consistency), and a linear one only approximately. It is only as good as the volumes
+    :math:`V_j`, which must come from somewhere else:
+
+    * ``volumes=None`` (one pass): :math:`V_j = m_j / \\rho_j` with :math:`\\rho_j` the
+      uncorrected sum of equation (1). This is circular: near an edge those densities are
+      themselves too low, so only part of the deficit goes, and the particles just inside the
+      edge get worse (notebook 06, step 3).
+    * ``volumes`` given: for example :math:`V_j = 1/n` on a lattice of spacing 1/n, or
+      :math:`m_j / \\rho_j` with :math:`\\rho_j` evolved by the continuity equation, which is
+      how SPH codes use a Shepard filter.
 
     Parameters
     ----------
@@ -313,6 +325,10 @@ def shepard_density(
         Smoothing length, or one per particle.
     m : float or array_like, default 1.0
         One mass for all particles, or one per particle; >= 0.
+    volumes : float or array_like, optional
+        The volumes :math:`V_j` (lengths, in 1D), one for all or one per particle in the order
+        of ``x``; each > 0. None (the default) takes :math:`V_j = m_j / \\rho_j` from
+        :func:`density`.
     kernel : Kernel or str, default M4
         Smoothing kernel.
     boundary : {"open", "mirror", "periodic"}, default "open"
@@ -328,12 +344,26 @@ def shepard_density(
     Raises
     ------
     ValueError
-        On the bad input of :func:`density`.
+        On the bad input of :func:`density`, or if ``volumes`` is not > 0 and finite or has
+        the wrong length.
+
+    Examples
+    --------
+    >>> from sph_lib import smoothing_length, uniform_positions
+    >>> x = uniform_positions(100)
+    >>> h = smoothing_length(x, 2.0)
+    >>> [round(float(v), 3) for v in shepard_density(x, h)[:3] / 100]
+    [0.776, 0.853, 0.934]
+    >>> [round(float(v), 9) for v in shepard_density(x, h, volumes=1 / 100)[:3] / 100]
+    [1.0, 1.0, 1.0]
     """
     options = {"kernel": kernel, "boundary": boundary, "box": box}
     rho = density(x, h, m, **options)
-    masses = np.broadcast_to(as_masses(m, rho.size), rho.shape)
-    volumes = np.divide(masses, rho, out=np.zeros_like(rho), where=rho > 0)
+    if volumes is None:
+        masses = np.broadcast_to(as_masses(m, rho.size), rho.shape)
+        volumes = np.divide(masses, rho, out=np.zeros_like(rho), where=rho > 0)
+    else:
+        volumes = as_smoothing_lengths(volumes, rho.size, "volumes")
     kernel_sum = density(x, h, volumes, **options)
     return np.divide(rho, kernel_sum, out=np.zeros_like(rho), where=kernel_sum > 0)
 

@@ -155,6 +155,68 @@ def test_shepard_corrects_much_of_the_edge():
         np.testing.assert_allclose(shepard, expected, rtol=1e-12)
 
 
+def test_one_pass_shepard_widens_the_edge_zone():
+    # V_j = m_j / rho_j from the uncorrected sum: the edge particle improves, the next ones
+    # get worse (eta = 2: open 0.906, 0.990, 1.000; one-pass Shepard 0.853, 0.934, 0.984)
+    n = 100
+    x = sph.uniform_positions(n)
+    h = sph.smoothing_length(x, 2.0)
+    plain, shepard = sph.density(x, h) / n, sph.shepard_density(x, h) / n
+    np.testing.assert_allclose(plain[:4], [2 / 3, 0.906, 0.990, 1.0], atol=5e-4)
+    np.testing.assert_allclose(shepard[:4], [0.776, 0.853, 0.934, 0.984], atol=5e-4)
+    assert np.all(np.abs(shepard[1:4] - 1) > np.abs(plain[1:4] - 1))
+
+
+def test_shepard_with_given_volumes_reproduces_a_constant():
+    # m_j / V_j = n everywhere: numerator and denominator are the same sum times n
+    n = 100
+    x = sph.uniform_positions(n)
+    for eta in (1.0, 1.2, 2.0, 3.0):
+        h = sph.smoothing_length(x, eta)
+        np.testing.assert_allclose(sph.shepard_density(x, h, volumes=1 / n), n, rtol=1e-12)
+        np.testing.assert_allclose(
+            sph.shepard_density(x, h, volumes=np.full(n, 1 / n)), n, rtol=1e-12
+        )
+    # given volumes, written out: sum_j m_j W_ij / sum_j V_j W_ij, particles in any order
+    rng = np.random.default_rng(4)
+    x = rng.permutation(rng.random(40))
+    m, volumes = rng.uniform(0.5, 2.0, 40), rng.uniform(0.01, 0.05, 40)
+    weights = sph.cubic_spline(x[:, None] - x[None, :], 0.07)
+    np.testing.assert_allclose(
+        sph.shepard_density(x, 0.07, m, volumes=volumes),
+        (weights @ m) / (weights @ volumes),
+        rtol=1e-12,
+    )
+
+
+def test_shepard_with_lattice_volumes_on_a_gradient_is_about_as_good_as_mirror_ghosts():
+    n = 100
+    x = sph.uniform_positions(n)
+    h = sph.smoothing_length(x, 2.0)
+    m, true = 1 + x, n * (1 + x)
+    shepard = sph.shepard_density(x, h, m, volumes=1 / n) / true - 1
+    mirror = sph.density(x, h, m, boundary="mirror") / true - 1
+    np.testing.assert_allclose(shepard[[0, -1]], [0.00653, -0.00329], atol=5e-5)
+    np.testing.assert_allclose(mirror[[0, -1]], [0.00539, -0.00272], atol=5e-5)
+    np.testing.assert_allclose(shepard[10:-10], 0.0, atol=1e-12)  # a linear field inside
+    one_pass = sph.shepard_density(x, h, m) / true - 1
+    assert one_pass[0] < -0.2 and one_pass[-1] < -0.2  # keeps most of the open deficit
+
+
+@pytest.mark.parametrize(
+    ("volumes", "message"),
+    [
+        (0.0, r"volumes must be a finite number > 0, got 0.0"),
+        (np.nan, r"volumes must be a finite number > 0, got nan"),
+        (np.ones(3), r"volumes must be a scalar or hold one value per particle \(10\)"),
+        (np.r_[np.ones(9), -1.0], r"volumes must be > 0: 1 value\(s\) are not \(first at index 9"),
+    ],
+)
+def test_shepard_volumes_bad_input(volumes, message):
+    with pytest.raises(ValueError, match=message):
+        sph.shepard_density(sph.uniform_positions(10), 0.1, volumes=volumes)
+
+
 # --- disorder ------------------------------------------------------------------------------
 
 
