@@ -10,7 +10,8 @@ The exercise (Theoretical and Computational Star Formation, exercise 2) in libra
 * :func:`write_results` / :func:`read_results` store the results as a .txt;
 * :func:`plot_density_sweep` draws the exercise's Figure 1.
 
-Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "periodic")``),
+Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "periodic")``,
+:func:`ghost_positions`),
 :func:`shepard_density`, the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`,
 :data:`GAUSSIAN`, disordered particles (:func:`jittered_positions`, :func:`random_positions`)
 and per-particle smoothing lengths (:func:`adaptive_smoothing_lengths`).
@@ -24,6 +25,7 @@ from .density import (
     density,
     density_bruteforce,
     edge_zone,
+    ghost_positions,
     shepard_density,
     sweep_eta,
 )
@@ -74,6 +76,7 @@ __all__ = [
     "edge_zone",
     "find_neighbours",
     "get_kernel",
+    "ghost_positions",
     "jittered_positions",
     "kernel_width",
     "matched_eta",

@@ -38,6 +38,7 @@ __all__ = [
     "density",
     "density_bruteforce",
     "edge_zone",
+    "ghost_positions",
     "shepard_density",
     "sweep_eta",
 ]
@@ -202,6 +203,51 @@ def _with_ghosts(
     else:
         masses = np.concatenate([ms[left], ms, ms[right]])
     return sources, masses, slice(ghosts[0].size, ghosts[0].size + xs.size)
+
+
+def ghost_positions(
+    x: Any, reach: Any, boundary: str = "mirror", box: Any = (0.0, 1.0)
+) -> np.ndarray:
+    """The ghost particles :func:`density` adds for ``boundary``: those within ``reach`` of a wall.
+
+    Mirror ghosts are the reflections :math:`2a - x_i` and :math:`2b - x_i` of the particles
+    within ``reach`` of the walls a and b; periodic ghosts are the copies :math:`x_i \\mp (b - a)`
+    of the particles within ``reach`` of the opposite wall (notebook 06, step 2).
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, in any order, inside ``box``.
+    reach : float
+        How far from a wall a particle gets a ghost, > 0 (the kernel's support, 2h for M4).
+    boundary : {"mirror", "periodic", "open"}, default "mirror"
+        The treatment; ``"open"`` has no ghosts.
+    box : tuple of float, default (0.0, 1.0)
+        The walls (a, b).
+
+    Returns
+    -------
+    numpy.ndarray
+        The ghost positions, ascending.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds NaN or inf or lies outside ``box``, ``reach`` is not > 0 or longer than
+        the box, or the boundary is unknown.
+
+    Examples
+    --------
+    >>> ghost_positions([0.05, 0.15, 0.5, 0.95], 0.12).tolist()
+    [-0.05, 1.05]
+    """
+    xs = np.sort(as_positions(x, "x", minimum=1))
+    reach = as_positive_scalar(reach, "reach")
+    a, b = as_box(box)
+    if reach > b - a:
+        raise ValueError(f"reach must be at most the box length {b - a!r}, got {reach!r}")
+    sources, _, real = _with_ghosts(xs, 1.0, reach, _as_boundary(boundary), (a, b))
+    return np.concatenate([sources[: real.start], sources[real.stop :]])
 
 
 def _sums_at_particles(

@@ -329,3 +329,22 @@ def test_property_adaptive_h_is_self_consistent_and_order_free(values, eta):
     perm = np.argsort(-x)
     again = sph.adaptive_smoothing_lengths(x[perm], 1.0, eta)
     np.testing.assert_allclose(again.h, result.h[perm], rtol=1e-8)
+
+
+def test_ghost_positions_are_the_ghosts_density_uses():
+    x = sph.uniform_positions(10)
+    np.testing.assert_allclose(sph.ghost_positions(x, 0.24), [-0.15, -0.05, 1.05, 1.15])
+    np.testing.assert_allclose(sph.ghost_positions(x, 0.24, "periodic"), [-0.15, -0.05, 1.05, 1.15])
+    assert sph.ghost_positions(x, 0.24, "open").size == 0
+    # on a gradient of positions the two kinds differ; the mirror ones reproduce density()
+    rng = np.random.default_rng(8)
+    x = rng.permutation(np.sort(rng.random(30)))
+    h = 0.06
+    mirror = sph.ghost_positions(x, 2 * h)
+    np.testing.assert_allclose(np.sort(mirror), np.sort(np.r_[-x[x < 2 * h], 2 - x[x > 1 - 2 * h]]))
+    weights = sph.cubic_spline(x[:, None] - np.r_[x, mirror][None, :], h)
+    np.testing.assert_allclose(weights.sum(axis=1), sph.density(x, h, boundary="mirror"))
+    with pytest.raises(ValueError, match=r"reach must be a finite number > 0, got -1.0"):
+        sph.ghost_positions(x, -1.0)
+    with pytest.raises(ValueError, match=r"reach must be at most the box length 1.0, got 2.0"):
+        sph.ghost_positions(x, 2.0)
