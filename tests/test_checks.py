@@ -23,11 +23,7 @@ RIGHT = {
     checks.check_lattice_count: lambda eta: 2 * math.floor(2 * eta) + 1,
     checks.check_density: sph.density,
     checks.check_density_field: lambda x, h, at: sph.density(x, h, at=at),
-    checks.check_edge_ratio: lambda n, eta: (lambda rho: rho[0] / rho[n // 2])(
-        sph.density(sph.uniform_positions(n), eta / n)
-    ),
-    checks.check_affected_count: lambda eta: max(0, math.ceil(2 * eta - 1)),
-}
+}  # lessons 05 and 06: tests/test_checks_05_06.py
 
 
 @pytest.mark.parametrize("check", list(RIGHT), ids=lambda c: c.__name__)
@@ -110,14 +106,6 @@ def test_missing_self_term_is_explained():
 def test_wrong_counts_and_ratios():
     with pytest.raises(CheckFailed, match=r"returned 3.8; a lattice particle has 3 neighbours"):
         checks.check_lattice_count(lambda eta: 4 * eta + 1 if eta != 0.3 else 1)
-    with pytest.raises(CheckFailed, match=r"returned 1.0; expected 0.83"):
-        checks.check_edge_ratio(lambda n, eta: 1.0)
-    with pytest.raises(CheckFailed, match=r"my_guess\(0.5\) returned 1"):
-
-        def my_guess(eta):
-            return math.ceil(2 * eta - 1) + 1
-
-        checks.check_affected_count(my_guess)
 
 
 def test_in_a_kernel_a_wrong_answer_shows_one_sentence_not_a_traceback():
@@ -141,31 +129,18 @@ def test_in_a_kernel_a_wrong_answer_shows_one_sentence_not_a_traceback():
 
 
 def test_checks_beyond_the_exercise(capsys):
-    def ghosts(x, reach):
-        return np.concatenate([-x[x < reach], 2 - x[x > 1 - reach]])
-
     def noise(n, eta, amplitude, seed):
         x = sph.jittered_positions(n, amplitude, seed)
         rho = sph.density(x, sph.smoothing_length(x, eta), boundary="periodic")
         return float(np.sqrt(np.mean((rho / n - 1) ** 2)))
 
-    checks.check_mirror_ghosts(ghosts)
-    checks.check_shepard(sph.shepard_density)
     checks.check_noise(noise)
     checks.check_newton_update(sph.newton_update)
     checks.check_kernel_shape(sph.M6.shape, "M6")
     checks.check_matched_eta(sph.matched_eta)
     out = capsys.readouterr().out.splitlines()
-    assert len(out) == 6 and all(line.startswith("Correct: ") for line in out)
+    assert len(out) == 4 and all(line.startswith("Correct: ") for line in out)
 
-    with pytest.raises(CheckFailed, match=r"returned \d+ ghost\(s\); expected \d+: one for each"):
-        checks.check_mirror_ghosts(lambda x, reach: -x[x < reach])
-    with pytest.raises(CheckFailed, match=r"my_plain\(<50 positions>, .*\): at x = 0.01 got"):
-
-        def my_plain(x, h):
-            return sph.density(x, h)
-
-        checks.check_shepard(my_plain)
     with pytest.raises(CheckFailed, match=r"expected 0\.\d+"):
         checks.check_noise(lambda n, eta, a, seed: 0.0)
     with pytest.raises(CheckFailed, match=r"at h = .* got .* expected"):  # no clamp
@@ -181,8 +156,6 @@ def test_checks_beyond_the_exercise(capsys):
 @pytest.mark.parametrize(
     "call",
     [
-        lambda stub: checks.check_mirror_ghosts(stub),
-        lambda stub: checks.check_shepard(stub),
         lambda stub: checks.check_noise(stub),
         lambda stub: checks.check_newton_update(stub),
         lambda stub: checks.check_kernel_shape(stub, "M5"),
@@ -199,9 +172,9 @@ def test_new_checks_let_the_stub_through(call):
 
 @pytest.mark.parametrize("answer", ["about 0.8", None, [0.8, 0.8], True])
 def test_a_non_number_answer_gets_a_sentence_not_a_traceback(answer):
-    with pytest.raises(CheckFailed, match=r"my_ratio\(100, 1\) returned .*; expected 0.83"):
+    with pytest.raises(CheckFailed, match=r"my_deficit\(1\) returned .*; the measured deficit"):
 
-        def my_ratio(n, eta):
+        def my_deficit(eta):
             return answer
 
-        checks.check_edge_ratio(my_ratio)
+        checks.check_edge_deficit(my_deficit)

@@ -27,12 +27,12 @@ __all__ = [
     "check_affected_count",
     "check_density",
     "check_density_field",
-    "check_edge_ratio",
+    "check_edge_deficit",
     "check_kernel",
     "check_kernel_shape",
     "check_lattice_count",
     "check_matched_eta",
-    "check_mirror_ghosts",
+    "check_mirror_density",
     "check_neighbours",
     "check_newton_update",
     "check_noise",
@@ -401,37 +401,56 @@ def check_density_field(my_density_field: Callable[[Any, float, Any], Any]) -> N
     _passed("your density field matches equation (1) at 240 points, inside and outside (0, 1).")
 
 
-def check_edge_ratio(my_edge_ratio: Callable[[int, float], Any]) -> None:
-    """Check ``my_edge_ratio(n, eta)``: rho of the first particle over rho of the middle one.
+def check_edge_deficit(my_edge_deficit: Callable[[int], Any]) -> None:
+    """Check ``my_edge_deficit(eta)``: the edge deficit 1 - rho_0 / rho_mid at integer eta.
+
+    The reference is measured on a 400-particle lattice (:func:`~sph_lib.density.edge_zone`),
+    for eta = 1, 2, ..., 6 and 10; the answer must agree to 1e-9 relative. Notebook 05,
+    exercise 1: the closed form 1/2 - 1/(3 eta).
 
     Parameters
     ----------
-    my_edge_ratio : callable
-        The student's function of n and eta.
+    my_edge_deficit : callable
+        The student's formula as a function of an integer eta.
 
     Raises
     ------
     CheckFailed
-        At the first (n, eta) where it differs from the library by more than 1e-6.
+        At the first eta where it differs, naming the slip when it is a common one: no self
+        term (1/2), the whole self term subtracted (1/2 - 2/(3 eta)), the ratio instead of the
+        deficit (1/2 + 1/(3 eta)), or W(0) without its 2/3 (1/2 - 1/(2 eta)).
     """
-    cases = [(100, 1.0), (100, 1.2), (100, 2.0), (50, 3.0), (400, 0.7), (1000, 1.5)]
-    for n, eta in cases:
-        x = uniform_positions(n)
-        rho = density(x, smoothing_length(x, eta))
-        expected = rho[0] / rho[n // 2]
-        got = _call(my_edge_ratio, n, eta)
-        if not _matches(got, expected, rel_tol=1e-6):
-            raise CheckFailed(
-                f"{my_edge_ratio.__name__}({n}, {eta:g}) returned {got!r}; expected {expected:.6f}"
-            )
-    _passed(f"your edge / interior ratio is right for {len(cases)} pairs of n and eta.")
+    x = uniform_positions(400)
+    etas = (1, 2, 3, 4, 5, 6, 10)
+    for eta in etas:
+        measured = edge_zone(x, density(x, smoothing_length(x, float(eta)))).depth
+        got = _call(my_edge_deficit, eta)
+        if _matches(got, measured, rel_tol=1e-9):
+            continue
+        slips = {
+            "half a kernel is missing, but the edge particle's own term W(0) is not: only half "
+            "of the self term's share is lost": 0.5,
+            "you subtracted the whole self term; the interior sum holds W(0) once and the "
+            "missing half of the neighbours is (1 - Delta W(0)) / 2": 0.5 - 2 / (3 * eta),
+            "that is the ratio rho_0 / rho_mid, not the deficit 1 - rho_0 / rho_mid": 0.5
+            + 1 / (3 * eta),
+            "W(0) = 2/(3h), so Delta W(0) = 2/(3 eta); the 2/3 is missing": 0.5 - 1 / (2 * eta),
+        }
+        named = [why for why, value in slips.items() if _matches(got, value, rel_tol=1e-9)]
+        hint = f": {named[0]}" if named else ""
+        raise CheckFailed(
+            f"{my_edge_deficit.__name__}({eta}) returned {_short(got)}; the measured deficit "
+            f"at eta = {eta} is {measured:.10f} (tolerance 1e-9 relative){hint}"
+        )
+    _passed(f"your formula gives the measured edge deficit at eta = {', '.join(map(str, etas))}.")
 
 
 def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
     """Check ``my_affected_count(eta)``: how many particles at an edge feel the edge.
 
     The reference is measured: on a 200-particle lattice, the particles at the left edge whose
-    density differs from the middle particle's (:func:`~sph_lib.density.edge_zone`).
+    density differs from the middle particle's by more than 1e-9 relative
+    (:func:`~sph_lib.density.edge_zone`). The answer must be that integer exactly.
 
     Parameters
     ----------
@@ -441,7 +460,10 @@ def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
     Raises
     ------
     CheckFailed
-        At the first eta where the prediction disagrees with the measurement.
+        At the first eta where the prediction disagrees with the measurement, naming the
+        common slips: one too many at integer 2 eta (floor(2 eta) or ceil(2 eta); the particle
+        whose nearest missing site is exactly 2h away loses only W(2h) = 0), or 2 eta - 1
+        rounded down.
     """
     x = uniform_positions(200)
     etas = (0.5, 0.7, 1.0, 1.2, 1.5, 2.0, 2.3, 2.5, 3.0, 4.0)
@@ -449,67 +471,136 @@ def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
         measured = edge_zone(x, density(x, smoothing_length(x, eta))).affected
         got = _call(my_affected_count, eta)
         if not _matches(got, measured):
+            hint = ""
+            if 2 * eta == int(2 * eta) and _matches(got, 2 * eta):
+                hint = (
+                    f" (one too many: at eta = {eta:g} the particle whose nearest missing site "
+                    f"is exactly 2h away loses only W(2h) = 0)"
+                )
+            elif 2 * eta != int(2 * eta) and _matches(got, math.floor(2 * eta - 1)):
+                hint = " (rounded down: particle i feels the edge while i + 1 < 2 eta)"
             raise CheckFailed(
-                f"{my_affected_count.__name__}({eta:g}) returned {got!r}; at eta = {eta:g}, "
-                f"{measured} particle(s) at each edge have a density that differs from the interior"
+                f"{my_affected_count.__name__}({eta:g}) returned {_short(got)}; at eta = {eta:g}, "
+                f"{measured} particle(s) at each edge have a density that differs from the "
+                f"interior{hint}"
             )
     _passed(f"your prediction matches the measured edge zone for all {len(etas)} values of eta.")
 
 
-def check_mirror_ghosts(my_mirror_ghosts: Callable[[Any, float], Any]) -> None:
-    """Check ``my_mirror_ghosts(x, reach)``: the mirror images of the particles near the walls.
+def _summed_with(x: np.ndarray, h: float, ghosts: np.ndarray) -> np.ndarray:
+    """Equation (1) at the particles x with the extra neighbours ``ghosts`` (mass 1 each)."""
+    return np.sum(M4(x[:, None] - np.r_[x, ghosts][None, :], h), axis=1)
 
-    For the box [0, 1]: -x_i for every x_i < reach and 2 - x_i for every x_i > 1 - reach.
+
+def check_mirror_density(my_mirror_density: Callable[[Any, float], Any]) -> None:
+    """Check ``my_mirror_density(x, h)``: equation (1) with mirror ghosts, box [0, 1], mass 1.
+
+    Compared with ``density(x, h, boundary="mirror")`` at every particle to 1e-9 relative,
+    on two lattices and six disordered sets (jitter 0.45 spacings) given in random order. Notebook 06,
+    exercise 1.
 
     Parameters
     ----------
-    my_mirror_ghosts : callable
-        The student's function; any order of the ghosts is accepted.
+    my_mirror_density : callable
+        The student's function of the positions and h.
 
     Raises
     ------
     CheckFailed
-        Naming the first ghost that is missing or wrong.
+        Naming the first set where it differs, and the slip when it is a common one: the
+        ghosts' own densities returned too, no ghosts (the open sum), ghosts at one wall only,
+        ghosts only within h (the support is 2h), periodic copies instead of mirror images.
     """
-    rng = np.random.default_rng(17)
-    for _ in range(8):
-        x = rng.permutation(rng.random(int(rng.integers(3, 60))))
-        reach = float(rng.uniform(0.02, 0.4))
-        call = f"{my_mirror_ghosts.__name__}(<{x.size} positions>, {reach:.4g})"
-        result = _call(my_mirror_ghosts, x.copy(), reach)
-        got = np.sort(_as_float_array(my_mirror_ghosts, result, call))
-        expected = np.sort(np.concatenate([-x[x < reach], 2 - x[x > 1 - reach]]))
-        if got.size != expected.size:
+    rng = np.random.default_rng(23)
+    cases = [(uniform_positions(50), 1.2), (uniform_positions(40), 2.0)]
+    for seed in range(6):  # disordered: particles near both walls, not mirror-symmetric
+        x = jittered_positions(int(rng.integers(20, 80)), 0.45, seed=seed)
+        cases.append((rng.permutation(x), 1.5))
+    for x, eta in cases:
+        h = smoothing_length(x, eta)
+        call = f"{my_mirror_density.__name__}(<{x.size} positions>, {h:.6g})"
+        got = _as_float_array(my_mirror_density, _call(my_mirror_density, x.copy(), h), call)
+        expected = density(x, h, boundary="mirror")
+        if got.shape != expected.shape:
             raise CheckFailed(
-                f"{call} returned {got.size} ghost(s); expected {expected.size}: one for each "
-                f"particle within {reach:.4g} of a wall"
+                f"{call} returned {got.size} densities; expected {x.size}, one per real "
+                f"particle in the order of x (the ghosts are neighbours, not particles)"
             )
-        _compare(call, got, expected, np.arange(got.size), "ghost number")
-    _passed("your ghosts are the mirror images across x = 0 and x = 1, for 8 particle sets.")
+        if np.allclose(got, expected, rtol=1e-9, atol=0.0):
+            continue
+
+        near_0, near_1 = x[x < 2 * h], x[x > 1 - 2 * h]
+        slips = {
+            "no ghosts were added: that is the open sum of equation (1)": density(x, h),
+            "ghosts only at x = 0: the wall at x = 1 needs its own, 2 - x_i": _summed_with(
+                x, h, -near_0
+            ),
+            "ghosts only at x = 1: the wall at x = 0 needs its own, -x_i": _summed_with(
+                x, h, 2 - near_1
+            ),
+            "ghosts only for particles within h of a wall; the kernel reaches 2h": _summed_with(
+                x, h, np.r_[-x[x < h], 2 - x[x > 1 - h]]
+            ),
+            "those are periodic copies (x_i - 1, x_i + 1), not mirror images": density(
+                x, h, boundary="periodic"
+            ),
+        }
+        for why, value in slips.items():
+            if np.allclose(got, value, rtol=1e-9, atol=0.0):
+                raise CheckFailed(f"{call}: {why}")
+        _compare(call, got, expected, x, "x")
+    _passed(f"your density with mirror ghosts matches on {len(cases)} particle sets (1e-9).")
 
 
-def check_shepard(my_shepard: Callable[[Any, float], Any]) -> None:
-    """Check ``my_shepard(x, h)``: the Shepard-normalised density, mass 1 per particle.
+def check_shepard(my_shepard: Callable[[Any, float, Any], Any]) -> None:
+    """Check ``my_shepard(x, h, volumes)``: sum_j W_ij / sum_j V_j W_ij, mass 1 per particle.
+
+    Compared with ``shepard_density(x, h, volumes=volumes)`` at every particle to 1e-9
+    relative: on a lattice with V_j = 1/n and with the one-pass V_j = 1/rho_j, and on random
+    particle sets with random volumes. Notebook 06, exercise 2.
 
     Parameters
     ----------
     my_shepard : callable
-        The student's function.
+        The student's function of the positions, h and one volume per particle.
 
     Raises
     ------
     CheckFailed
-        Naming the first particle where it differs from the library by more than 1e-9.
+        Naming the first set where it differs, and the slip when it is a common one: the
+        volumes left out of the denominator, the fraction upside down, the plain density
+        (no denominator), the given volumes ignored in favour of 1/rho_j.
     """
     rng = np.random.default_rng(19)
-    cases = [uniform_positions(50)]
-    cases += [rng.permutation(rng.random(int(rng.integers(5, 80)))) for _ in range(6)]
-    for x in cases:
-        h = smoothing_length(x, float(rng.uniform(1.0, 2.5)))
-        call = f"{my_shepard.__name__}(<{x.size} positions>, {h:.6g})"
-        got = _as_float_array(my_shepard, _call(my_shepard, x.copy(), h), call)
-        _compare(call, got, shepard_density(x, h), x, "x")
-    _passed(f"your Shepard density matches rho_i / sum_j (m_j/rho_j) W_ij on {len(cases)} sets.")
+    lattice = uniform_positions(50)
+    h = smoothing_length(lattice, 2.0)
+    cases = [(lattice, h, np.full(50, 1 / 50)), (lattice, h, 1.0 / density(lattice, h))]
+    for _ in range(4):
+        x = rng.permutation(rng.random(int(rng.integers(10, 80))))
+        cases.append((x, smoothing_length(x, 1.8), rng.uniform(0.5, 1.5, x.size) / x.size))
+    for x, h, volumes in cases:
+        call = f"{my_shepard.__name__}(<{x.size} positions>, {h:.6g}, <{x.size} volumes>)"
+        result = _call(my_shepard, x.copy(), h, volumes.copy())
+        got = _as_float_array(my_shepard, result, call)
+        expected = shepard_density(x, h, volumes=volumes)
+        if got.shape == expected.shape and np.allclose(got, expected, rtol=1e-9, atol=0.0):
+            continue
+        rho = density(x, h)
+        kernel_sum = density(x, h, volumes)
+        slips = {
+            "the denominator needs the volumes: sum_j V_j W_ij, not sum_j W_ij": rho / rho,
+            "the fraction is upside down: sum_j m_j W_ij goes on top": kernel_sum / rho,
+            "that is the plain density of equation (1): divide it by sum_j V_j W_ij": rho,
+            "the volumes argument was ignored (you used V_j = 1/rho_j)": shepard_density(x, h),
+        }
+        for why, value in slips.items():
+            if got.shape == value.shape and np.allclose(got, value, rtol=1e-9, atol=0.0):
+                if not np.allclose(value, expected, rtol=1e-9, atol=0.0):
+                    raise CheckFailed(f"{call}: {why}")
+        _compare(call, got, expected, x, "x")
+    _passed(
+        f"your Shepard density matches sum_j W_ij / sum_j V_j W_ij on {len(cases)} sets (1e-9)."
+    )
 
 
 def check_noise(my_noise: Callable[[int, float, float, int], Any]) -> None:
