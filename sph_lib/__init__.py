@@ -11,10 +11,10 @@ The exercise (Theoretical and Computational Star Formation, exercise 2) in libra
 * :func:`plot_density_sweep` draws the exercise's Figure 1.
 
 Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "periodic")``,
-:func:`ghost_positions`),
-:func:`shepard_density`, the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`,
-:data:`GAUSSIAN`, disordered particles (:func:`jittered_positions`, :func:`random_positions`)
-and per-particle smoothing lengths (:func:`adaptive_smoothing_lengths`).
+:func:`ghost_positions`), :func:`shepard_density`, the continuum :func:`smoothed_top_hat`,
+the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`, :data:`GAUSSIAN`, disordered
+particles (:func:`jittered_positions`, :func:`random_positions`) and per-particle smoothing
+lengths (:func:`adaptive_smoothing_lengths`).
 """
 
 from .adaptive import AdaptiveSmoothing, adaptive_smoothing_lengths, newton_update
@@ -27,6 +27,7 @@ from .density import (
     edge_zone,
     ghost_positions,
     shepard_density,
+    smoothed_top_hat,
     sweep_eta,
 )
 from .io import read_results, write_results
@@ -87,6 +88,7 @@ __all__ = [
     "random_positions",
     "read_results",
     "shepard_density",
+    "smoothed_top_hat",
     "smoothing_length",
     "sweep_eta",
     "uniform_positions",

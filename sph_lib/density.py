@@ -40,6 +40,7 @@ __all__ = [
     "edge_zone",
     "ghost_positions",
     "shepard_density",
+    "smoothed_top_hat",
     "sweep_eta",
 ]
 
@@ -412,6 +413,73 @@ def shepard_density(
         volumes = as_smoothing_lengths(volumes, rho.size, "volumes")
     kernel_sum = density(x, h, volumes, **options)
     return np.divide(rho, kernel_sum, out=np.zeros_like(rho), where=kernel_sum > 0)
+
+
+def smoothed_top_hat(
+    at: Any,
+    h: Any,
+    *,
+    kernel: Kernel | str = M4,
+    box: Any = (0.0, 1.0),
+    points: int = 4001,
+) -> np.ndarray:
+    """The continuum density of a top-hat, :math:`\\langle\\rho\\rangle / \\rho = (\\Pi * W)(x)`.
+
+    A uniform density :math:`\\rho` on the box [a, b] and vacuum outside, smoothed by the
+    kernel: :math:`\\langle\\rho\\rangle(x) / \\rho = \\int_a^b W(x - x', h)\\, dx'`. It is 1
+    deeper than the support inside, 1/2 at a wall and falls to 0 outside. For M4 and a
+    lattice of spacing :math:`\\Delta = h / \\eta`, half a spacing inside it is
+    :math:`1/2 + 1/(3\\eta) - 1/(24\\eta^3) + 1/(128\\eta^4)` for :math:`\\eta \\ge 1/2`
+    (notebooks 05 and 06); equation (1) on that lattice gives :math:`1/2 + 1/(3\\eta)` at integer
+    :math:`\\eta`, the midpoint rule of the same integral.
+
+    Parameters
+    ----------
+    at : array_like
+        Points x at which to evaluate it.
+    h : float
+        Smoothing length, > 0.
+    kernel : Kernel or str, default M4
+        Smoothing kernel, 1D normalisation.
+    box : tuple of float, default (0.0, 1.0)
+        The top-hat's edges (a, b).
+    points : int, default 4001
+        Nodes of the trapezoid rule over the part of the support inside the box, >= 101
+        (the error is below 1e-7 with the default).
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`\\langle\\rho\\rangle / \\rho` at each point, between 0 and 1.
+
+    Raises
+    ------
+    ValueError
+        If ``at`` holds NaN or inf, ``h`` is not > 0, ``box`` is not (a, b) with a < b, or
+        ``points`` is below 101.
+
+    Examples
+    --------
+    >>> [round(float(v), 6) for v in smoothed_top_hat([0.0, 0.005, 0.5], 0.02)]
+    [0.5, 0.661947, 1.0]
+    """
+    targets = as_positions(at, "at", minimum=1)
+    h = as_positive_scalar(h, "h")
+    kernel = get_kernel(kernel)
+    a, b = as_box(box)
+    if int(points) != points or points < 101:
+        raise ValueError(f"points must be an integer >= 101, got {points!r}")
+    reach = kernel.support * h
+    lower = np.clip(targets - reach, a, b)
+    upper = np.clip(targets + reach, a, b)
+    fraction = np.linspace(0.0, 1.0, int(points))
+    result = np.empty(targets.size)
+    for start in range(0, targets.size, 256):  # 256 x points nodes at a time
+        block = slice(start, start + 256)
+        nodes = lower[block, None] + (upper - lower)[block, None] * fraction
+        values = kernel(targets[block, None] - nodes, h)
+        result[block] = np.trapezoid(values, nodes, axis=1)
+    return result
 
 
 def density_bruteforce(

@@ -496,8 +496,8 @@ def check_mirror_density(my_mirror_density: Callable[[Any, float], Any]) -> None
     """Check ``my_mirror_density(x, h)``: equation (1) with mirror ghosts, box [0, 1], mass 1.
 
     Compared with ``density(x, h, boundary="mirror")`` at every particle to 1e-9 relative,
-    on two lattices and six disordered sets (jitter 0.45 spacings) given in random order. Notebook 06,
-    exercise 1.
+    on two lattices and six disordered sets (jitter 0.45 spacings) given in random order.
+    Notebook 06, exercise 1.
 
     Parameters
     ----------
