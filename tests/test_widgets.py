@@ -81,3 +81,11 @@ def test_callback_work_is_timed():
     assert explorer.last_compute_seconds > 0 and explorer.last_render_seconds > 0
     pixels = np.frombuffer(explorer.image.value, dtype=np.uint8)
     assert pixels.size > 10_000
+
+
+def test_shepard_treatments_differ_by_their_volumes():  # notebook 06
+    explorer = widgets.density_explorer(n=100, eta=2.0, treatment="shepard")
+    assert "edge &rho;/n = 0.77610" in explorer.status.value  # one pass, V_j = m_j / rho_j
+    explorer.set(treatment="shepard V=1/n")
+    assert "edge &rho;/n = 1.00000" in explorer.status.value
+    assert "0 particle(s) at each edge differ" in explorer.status.value

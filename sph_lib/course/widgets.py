@@ -371,8 +371,9 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
     return Explorer("The M4 kernel W(r, h)", figure, controls, update, [line, area, marks])
 
 
-TREATMENTS = ("open", "mirror", "periodic", "shepard")
-"""Edge treatments offered by the density explorer: the three boundaries and Shepard."""
+TREATMENTS = ("open", "mirror", "periodic", "shepard", "shepard V=1/n")
+"""Edge treatments of the density explorer: the three boundaries and Shepard, with the one-pass
+volumes m_j / rho_j or the lattice volumes 1/n (notebook 06)."""
 
 
 def density_explorer(
@@ -386,8 +387,9 @@ def density_explorer(
     """The live density of equation (1), rho / n against x, with an edge zoom (notebook 04).
 
     Sliders for n and eta. The optional controls appear when given a starting value: an edge
-    ``treatment`` selector (open, mirror or periodic ghosts, Shepard; notebook 06), a ``jitter``
-    slider for disordered particles (notebook 07) and a ``kernel`` selector (notebook 08).
+    ``treatment`` selector (open, mirror or periodic ghosts, Shepard with one-pass or lattice
+    volumes; notebook 06), a ``jitter`` slider for disordered particles (notebook 07) and a
+    ``kernel`` selector (notebook 08).
 
     Parameters
     ----------
@@ -469,15 +471,16 @@ def density_explorer(
         x = jittered_positions(n, jitter, seed=0) if jitter > 0 else uniform_positions(n)
         h = smoothing_length(x, eta)
         options = {"kernel": kernel}
-        if treatment == "shepard":
-            rho = shepard_density(x, h, **options) / n
+        if treatment.startswith("shepard"):
+            volumes = 1.0 / n if treatment == "shepard V=1/n" else None
+            rho = shepard_density(x, h, volumes=volumes, **options) / n
         else:
             rho = density(x, h, boundary=treatment, **options) / n
         zoom = field_points * 12 / n
         shown = int(np.searchsorted(x, 13 / n)) + 1  # the zoom shows only the first 12 spacings
         marker = "o" if n <= 200 else ""
         for ax, points, scale, count in ((whole, field_points, 1.0, n), (edge, zoom, n, shown)):
-            if treatment == "shepard":  # Shepard normalises at the particles only
+            if treatment.startswith("shepard"):  # Shepard normalises at the particles only
                 lines[ax, "field"].set_data([], [])
             else:
                 field = density(x, h, at=points, boundary=treatment, **options) / n
