@@ -3,8 +3,9 @@
 Every explorer is an :class:`Explorer`: a matplotlib figure built once with its artists, a row
 of sliders, and an update function that changes the artists' data (never building a new figure)
 and returns a status line. The static parts (axes, ticks, labels, legend) are drawn once and
-kept as a background; an update restores it and draws only the artists that changed (blitting),
-then the picture goes as PNG into an ``ipywidgets.Image``. So it is swapped in place: no
+kept as a background; an update restores it and draws only the artists that changed (blitting;
+the background is drawn again only when an update moves an axis's limits), then the picture
+goes as PNG into an ``ipywidgets.Image``. So it is swapped in place: no
 flicker, no pile of figures, a few tens of milliseconds per update, and it survives HTML export
 as widget state. Sliders use ``continuous_update=False``: the plot follows each step of the keys
 and each release of the mouse, so a drag cannot queue up a backlog of redraws.
@@ -97,6 +98,7 @@ class Explorer:
         self._canvas = FigureCanvasAgg(figure)
         self._canvas.draw()  # the background: axes, ticks, labels, legend, layout
         self._background = self._canvas.copy_from_bbox(figure.bbox)
+        self._drawn_limits = self._limits()
         figure.set_layout_engine("none")  # keep the layout the background was drawn with
         width = int(figure.get_figwidth() * dpi)
         self.image = widgets.Image(format="png", layout=widgets.Layout(max_width=f"{width}px"))
@@ -143,6 +145,10 @@ class Explorer:
         bytes
             The PNG file's bytes.
         """
+        if self._limits() != self._drawn_limits:  # an update moved an axis: new ticks
+            self._canvas.draw()
+            self._background = self._canvas.copy_from_bbox(self.figure.bbox)
+            self._drawn_limits = self._limits()
         self._canvas.restore_region(self._background)
         for artist in self._dynamic:
             self.figure.draw_artist(artist)
@@ -150,6 +156,9 @@ class Explorer:
         buffer = io.BytesIO()
         Image.fromarray(pixels[..., :3]).save(buffer, format="png", compress_level=1)
         return buffer.getvalue()
+
+    def _limits(self) -> list[tuple[float, ...]]:
+        return [(*ax.get_xlim(), *ax.get_ylim()) for ax in self.figure.axes]
 
     def set(self, **values: Any) -> None:
         """Move several controls at once and redraw once, as a script or a test would.
@@ -400,7 +409,10 @@ def density_explorer(
     kernel : str, optional
         Show the kernel selector, starting here; a name of ``sph_lib.KERNELS``.
     jitter : float, optional
-        Show the jitter slider (0 to 0.45 spacings; seed 0), starting here.
+        Show the jitter slider (0 to 0.45 spacings; seed 0), starting here. With it the
+        particles are drawn as dots (no joining line), the y-range follows the data, and the
+        status line gives h in spacings, the bias (mean of rho/n - 1) and the scatter (its
+        standard deviation) apart.
 
     Returns
     -------
@@ -439,6 +451,7 @@ def density_explorer(
         if not 0.0 <= jitter <= 0.45:
             raise ValueError(f"jitter must be between 0 and 0.45, got {jitter!r}")
         controls["jitter"] = _float_slider("jitter", jitter, 0.0, 0.45, 0.05)
+    jitter_control = jitter is not None
     figure = Figure(figsize=(11, 4.2), layout="constrained")
     whole, edge = figure.subplots(1, 2, width_ratios=[2.2, 1], sharey=True)
     field_points = np.linspace(0.0, 1.0, 2001)
@@ -461,7 +474,14 @@ def density_explorer(
     _style_axes(edge, "Zoom on the left edge", "$x\\,n$: particle spacings from the edge", "")
     whole.set_xlim(0, 1)
     edge.set_xlim(0, 12)
-    whole.legend(loc="lower center", fontsize=9, framealpha=0.9)
+    if jitter_control:  # many disordered particles: dots and a thin field, no hairball
+        for ax in (whole, edge):
+            lines[ax, "particles"].set(linestyle="none", ms=3)
+            lines[ax, "field"].set(lw=0.8)
+        # below the axes: the data are drawn over the background, so a legend inside is hidden
+        whole.legend(loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=3, fontsize=9)
+    else:
+        whole.legend(loc="lower center", fontsize=9, framealpha=0.9)
 
     def update(
         n: int, eta: float, treatment: str = "open", kernel: str = "M4", jitter: float = 0.0
@@ -476,20 +496,40 @@ def density_explorer(
         zoom = field_points * 12 / n
         shown = int(np.searchsorted(x, 13 / n)) + 1  # the zoom shows only the first 12 spacings
         marker = "o" if n <= 200 else ""
+        shown_values = [rho]
         for ax, points, scale, count in ((whole, field_points, 1.0, n), (edge, zoom, n, shown)):
             if treatment == "shepard":  # Shepard normalises at the particles only
+                lines[ax, "field"].set_data([], [])
+            elif jitter_control and ax is whole and n > 200:  # 2 points a spacing: a hairball
                 lines[ax, "field"].set_data([], [])
             else:
                 field = density(x, h, at=points, boundary=treatment, **options) / n
                 lines[ax, "field"].set_data(points * scale, field)
+                shown_values.append(field)
             lines[ax, "particles"].set_data(x[:count] * scale, rho[:count])
-            lines[ax, "particles"].set_marker(marker if ax is whole else "o")
+            if jitter_control:
+                lines[ax, "particles"].set_marker("o")
+            else:
+                lines[ax, "particles"].set_marker(marker if ax is whole else "o")
+        if jitter_control:  # the y-range from the data, in steps of 0.25 so it rarely moves
+            low = min(float(np.min(v)) for v in shown_values)
+            high = max(float(np.max(v)) for v in shown_values)
+            whole.set_ylim(
+                max(0.0, 0.25 * math.floor(min(low, 0.9) / 0.25 - 0.2)),
+                0.25 * math.ceil(max(high, 1.1) / 0.25 + 0.2),
+            )
         text = f"n = {n}, &eta; = {eta:.2f}, h = {h:.4g}"
+        if jitter_control:
+            text += f" = {h * n:.3f} spacings"
         if len(controls) > 2:
             text += f" ({kernel}, edges: {treatment}, jitter {jitter:.2f})"
         if jitter > 0:
-            rms = float(np.sqrt(np.mean((rho - 1.0) ** 2)))
-            return text + f": rms error of &rho;/n over all particles {100 * rms:.2f} %"
+            error = rho - 1.0
+            return (
+                text + f": over all particles, bias (mean of &rho;/n &minus; 1) "
+                f"{100 * float(np.mean(error)):+.2f} %, scatter (std) "
+                f"{100 * float(np.std(error)):.2f} %"
+            )
         zone = edge_zone(x, rho)
         return (
             text + f": interior &rho;/n = {rho[n // 2]:.5f}, "
