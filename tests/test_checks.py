@@ -144,19 +144,12 @@ def test_checks_beyond_the_exercise(capsys):
     def ghosts(x, reach):
         return np.concatenate([-x[x < reach], 2 - x[x > 1 - reach]])
 
-    def noise(n, eta, amplitude, seed):
-        x = sph.jittered_positions(n, amplitude, seed)
-        rho = sph.density(x, sph.smoothing_length(x, eta), boundary="periodic")
-        return float(np.sqrt(np.mean((rho / n - 1) ** 2)))
-
     checks.check_mirror_ghosts(ghosts)
     checks.check_shepard(sph.shepard_density)
-    checks.check_noise(noise)
-    checks.check_newton_update(sph.newton_update)
     checks.check_kernel_shape(sph.M6.shape, "M6")
     checks.check_matched_eta(sph.matched_eta)
     out = capsys.readouterr().out.splitlines()
-    assert len(out) == 6 and all(line.startswith("Correct: ") for line in out)
+    assert len(out) == 4 and all(line.startswith("Correct: ") for line in out)
 
     with pytest.raises(CheckFailed, match=r"returned \d+ ghost\(s\); expected \d+: one for each"):
         checks.check_mirror_ghosts(lambda x, reach: -x[x < reach])
@@ -166,12 +159,6 @@ def test_checks_beyond_the_exercise(capsys):
             return sph.density(x, h)
 
         checks.check_shepard(my_plain)
-    with pytest.raises(CheckFailed, match=r"expected 0\.\d+"):
-        checks.check_noise(lambda n, eta, a, seed: 0.0)
-    with pytest.raises(CheckFailed, match=r"at h = .* got .* expected"):  # no clamp
-        checks.check_newton_update(
-            lambda h, rho, d, eta, m: h - (rho - eta * m / h) / (d + eta * m / h**2)
-        )
     with pytest.raises(CheckFailed, match=r"at q = 0 got 1; expected 66"):
         checks.check_kernel_shape(lambda q: np.maximum(1 - q / 3, 0), "M6")
     with pytest.raises(CheckFailed, match=r"returned 1.2; expected 1.0733"):
@@ -183,8 +170,6 @@ def test_checks_beyond_the_exercise(capsys):
     [
         lambda stub: checks.check_mirror_ghosts(stub),
         lambda stub: checks.check_shepard(stub),
-        lambda stub: checks.check_noise(stub),
-        lambda stub: checks.check_newton_update(stub),
         lambda stub: checks.check_kernel_shape(stub, "M5"),
         lambda stub: checks.check_matched_eta(stub),
     ],

@@ -16,17 +16,25 @@ from typing import Any
 
 import numpy as np
 
-from ..adaptive import newton_update
+from ..adaptive import adaptive_smoothing_lengths
 from ..density import density, edge_zone, shepard_density
 from ..kernels import M4, get_kernel, matched_eta
 from ..neighbours import neighbour_counts
-from ..particles import jittered_positions, smoothing_length, uniform_positions
+from ..particles import (
+    jittered_positions,
+    random_positions,
+    smoothing_length,
+    uniform_positions,
+)
 
 __all__ = [
     "CheckFailed",
+    "check_adaptive_h",
     "check_affected_count",
+    "check_bias_and_scatter",
     "check_density",
     "check_density_field",
+    "check_drho_dh",
     "check_edge_ratio",
     "check_kernel",
     "check_kernel_shape",
@@ -34,8 +42,6 @@ __all__ = [
     "check_matched_eta",
     "check_mirror_ghosts",
     "check_neighbours",
-    "check_newton_update",
-    "check_noise",
     "check_normalisation",
     "check_positions",
     "check_shepard",
@@ -512,56 +518,219 @@ def check_shepard(my_shepard: Callable[[Any, float], Any]) -> None:
     _passed(f"your Shepard density matches rho_i / sum_j (m_j/rho_j) W_ij on {len(cases)} sets.")
 
 
-def check_noise(my_noise: Callable[[int, float, float, int], Any]) -> None:
-    """Check ``my_noise(n, eta, amplitude, seed)``: rms of rho/n - 1, jittered, periodic walls.
+def _periodic_density(x: np.ndarray, h: float, *, self_term: bool = True) -> np.ndarray:
+    """rho_i of unit masses in the periodic box [0, 1), by the minimum-image convention."""
+    r = x[:, None] - x[None, :]
+    r -= np.round(r)
+    rho = M4(r, h).sum(axis=1)
+    return rho if self_term else rho - float(M4(0.0, h))
+
+
+def _bias_and_scatter(rho: np.ndarray, ddof: int = 0) -> tuple[float, float]:
+    error = rho / rho.size - 1.0
+    return float(np.mean(error)), float(np.std(error, ddof=ddof))
+
+
+def _numbers(got: Any, count: int) -> tuple[float, ...] | None:
+    """The answer as ``count`` finite floats (a tuple, list or array), or None."""
+    if isinstance(got, str | bytes) or np.ndim(got) != 1:
+        return None
+    try:
+        values = tuple(float(v) for v in got)
+    except (TypeError, ValueError):
+        return None
+    return values if len(values) == count and all(map(math.isfinite, values)) else None
+
+
+def check_bias_and_scatter(my_bias_and_scatter: Callable[[Any, float], Any]) -> None:
+    """Check ``my_bias_and_scatter(x, eta)``: h in spacings, bias and scatter of rho/n - 1.
+
+    The exercise's h = eta * MEAN_i MIN_j |x_i - x_j|, unit masses, the periodic box [0, 1)
+    (minimum image), then the mean (bias) and the standard deviation (scatter) of rho_i/n - 1
+    over all particles. Relative tolerance 1e-6 (absolute 1e-9); np.std with ddof 0 or 1.
 
     Parameters
     ----------
-    my_noise : callable
-        The student's function.
+    my_bias_and_scatter : callable
+        The student's function of the positions and eta, returning three numbers.
 
     Raises
     ------
     CheckFailed
-        At the first case where it differs from the library by more than 1e-6 relative.
+        At the first particle set where an answer is off, naming the slip when it is a common
+        one (h = eta/n, the self term left out, the rms for the scatter, open walls).
     """
-    cases = [(200, 1.0, 0.3, 0), (500, 2.0, 0.3, 1), (300, 3.0, 0.2, 2), (400, 1.5, 0.45, 3)]
-    for n, eta, amplitude, seed in cases:
-        x = jittered_positions(n, amplitude, seed)
-        rho = density(x, smoothing_length(x, eta), boundary="periodic")
-        expected = float(np.sqrt(np.mean((rho / n - 1) ** 2)))
-        got = _call(my_noise, n, eta, amplitude, seed)
-        if not _matches(got, expected, rel_tol=1e-6):
+    cases = [
+        ("jittered", jittered_positions(200, 0.3, seed=0), 1.0),
+        ("jittered", jittered_positions(300, 0.45, seed=1), 1.5),
+        ("jittered", jittered_positions(150, 0.1, seed=2), 2.0),
+        ("random", random_positions(200, seed=3), 1.2),
+        ("random", random_positions(120, seed=4), 3.0),
+    ]
+    for kind, x, eta in cases:
+        n = x.size
+        call = f"{my_bias_and_scatter.__name__}(<{n} {kind} positions>, {eta:g})"
+        got = _numbers(_call(my_bias_and_scatter, x.copy(), eta), 3)
+        if got is None:
+            raise CheckFailed(f"{call} must return three numbers (h in spacings, bias, scatter)")
+        h = smoothing_length(x, eta)
+        bias, scatter = _bias_and_scatter(_periodic_density(x, h))
+        scatters = (scatter, _bias_and_scatter(_periodic_density(x, h), ddof=1)[1])
+
+        def close(value: float, expected: float) -> bool:
+            return math.isclose(value, expected, rel_tol=1e-6, abs_tol=1e-9)
+
+        spacings, my_bias, my_scatter = got
+        if close(my_bias, bias) and any(close(my_scatter, s) for s in scatters):
+            if close(spacings, h * n):
+                continue
+            if close(spacings, h):
+                raise CheckFailed(f"{call} returned h = {spacings:.6g}; give h in spacings, h n")
             raise CheckFailed(
-                f"{my_noise.__name__}({n}, {eta:g}, {amplitude:g}, {seed}) returned {got!r}; "
-                f"expected {expected:.6f}"
+                f"{call}: bias and scatter are right, but h in spacings is {h * n:.6f}, "
+                f"not {spacings:.6g}"
             )
-    _passed(f"your rms density error is right for {len(cases)} jittered lattices.")
+        eta_over_n = _bias_and_scatter(_periodic_density(x, eta / n))
+        no_self = _bias_and_scatter(_periodic_density(x, h, self_term=False))
+        open_walls = _bias_and_scatter(density(x, h))
+        if close(my_bias, eta_over_n[0]) and close(my_scatter, eta_over_n[1]):
+            slip = (
+                "that is h = eta/n; the exercise's h is eta times the mean nearest-neighbour "
+                "distance, which disorder shortens"
+            )
+        elif close(my_bias, no_self[0]):
+            slip = "the j = i term m W(0) is missing: each particle is its own neighbour"
+        elif close(my_bias, bias) and close(my_scatter, math.hypot(bias, scatter)):
+            slip = "your scatter is the rms, which holds the bias too: take the standard deviation"
+        elif close(my_bias, open_walls[0]):
+            slip = "that is with open walls: wrap the separations, r - round(r), for periodic ones"
+        else:
+            slip = "bias is the mean and scatter the standard deviation of rho_i/n - 1"
+        raise CheckFailed(
+            f"{call} returned bias {my_bias:.6g}, scatter {my_scatter:.6g}; expected "
+            f"{bias:.6f} and {scatter:.6f} (h = {h * n:.4f} spacings): {slip}"
+        )
+    _passed(
+        f"h in spacings, bias and scatter are right for {len(cases)} jittered and random sets, "
+        "to 1e-6."
+    )
 
 
-def check_newton_update(my_newton_update: Callable[..., Any]) -> None:
-    """Check ``my_newton_update(h, rho, drho_dh, eta, m)``: one clamped Newton-Raphson step.
+def check_drho_dh(my_drho_dh: Callable[[Any, float], Any]) -> None:
+    """Check ``my_drho_dh(r, h)``: d rho/dh = -2/(3 h^2) sum_j [w(q_j) + q_j w'(q_j)], unit masses.
+
+    ``r`` holds the separations x_j - x_i from one particle to every particle, its own 0 included.
+    Relative tolerance 1e-9.
 
     Parameters
     ----------
-    my_newton_update : callable
-        The student's step, for numpy arrays.
+    my_drho_dh : callable
+        The student's derivative of equation (1) with respect to h, for unit masses.
 
     Raises
     ------
     CheckFailed
-        At the first element that differs from the library's step.
+        At the first case that is off, naming the slip when it is a common one (the sign, the
+        derivative of the prefactor 2/(3h) left out, the self term left out).
     """
-    rng = np.random.default_rng(23)
-    h = rng.uniform(0.5, 2.0, 200)
-    m = rng.uniform(0.5, 2.0, 200)
-    rho = 1.2 * m / h * rng.uniform(0.7, 1.3, 200)  # near the target, some far: clamped
-    drho_dh = -rho / h * rng.uniform(0.2, 1.5, 200)
-    call = f"{my_newton_update.__name__}(h, rho, drho_dh, 1.2, m)"
-    result = _call(my_newton_update, h.copy(), rho.copy(), drho_dh.copy(), 1.2, m.copy())
-    got = _as_float_array(my_newton_update, result, call)
-    _compare(call, got, newton_update(h, rho, drho_dh, 1.2, m), h, "h")
-    _passed("your Newton-Raphson step, clamped to [0.8 h, 1.2 h], matches on 200 particles.")
+    rng = np.random.default_rng(29)
+    sigma = M4.normalisation(1)
+    cases = []
+    for _ in range(8):
+        x = jittered_positions(int(rng.integers(20, 80)), float(rng.uniform(0, 0.45)), seed=7)
+        i = int(rng.integers(0, x.size))
+        cases.append((x - x[i], smoothing_length(x, float(rng.uniform(0.9, 3.0)))))
+    for r, h in cases:
+        call = f"{my_drho_dh.__name__}(<{r.size} separations>, {h:.6g})"
+        got = _call(my_drho_dh, r.copy(), h)
+        q = np.abs(r) / h
+        w, slope = M4.shape(q), q * M4.shape_derivative(q)
+        expected = -sigma / h**2 * float(np.sum(w + slope))
+        if _matches(got, expected, rel_tol=1e-9):
+            continue
+        if _matches(got, -expected, rel_tol=1e-9):
+            slip = "the sign is wrong: d(1/h)/dh and dq/dh = -q/h both bring a minus sign"
+        elif _matches(got, -sigma / h**2 * float(np.sum(slope)), rel_tol=1e-9):
+            slip = "the derivative of the prefactor 2/(3h), -2/(3h^2) w(q), is missing"
+        elif _matches(got, -sigma / h**2 * float(np.sum(w)), rel_tol=1e-9):
+            slip = "the term q w'(q) from dq/dh = -q/h is missing"
+        elif _matches(got, expected + sigma / h**2, rel_tol=1e-9):
+            slip = "the j = i term is missing: its w(0) = 1 changes with h too"
+        else:
+            slip = "differentiate (2/(3h)) w(|r|/h) with respect to h for each j and sum"
+        raise CheckFailed(f"{call} returned {_short(got)}; expected {expected:.10g}: {slip}")
+    _passed(f"your d rho/dh matches -2/(3h^2) sum [w + q w'(q)] for {len(cases)} particles.")
+
+
+def _newton_one(x: np.ndarray, i: int, eta: float, *, self_term: bool = True) -> tuple[float, int]:
+    """The loop of 07's exercise 3 (optionally without the self term): h_i and its steps."""
+    sigma = M4.normalisation(1)
+    r = np.abs((np.delete(x, i) if not self_term else x) - x[i])
+    h = smoothing_length(x, eta)
+    for step in range(1, 101):
+        q = r / h
+        rho = sigma / h * float(np.sum(M4.shape(q)))
+        drho = -sigma / h**2 * float(np.sum(M4.shape(q) + q * M4.shape_derivative(q)))
+        new = min(max(h - (rho - eta / h) / (drho + eta / h**2), 0.8 * h), 1.2 * h)
+        if abs(new - h) < 1e-10 * h:
+            return new, step
+        h = new
+    return h, 100
+
+
+def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
+    """Check ``my_adaptive_h(x, i, eta)``: (h_i, steps) with h_i = eta / rho_i(h_i), open walls.
+
+    Unit masses; start from the exercise's h, Newton-Raphson steps clamped to [0.8 h, 1.2 h],
+    stop when a step changes h by less than 1e-10 h. h_i must agree to 1e-8 relative with
+    :func:`~sph_lib.adaptive.adaptive_smoothing_lengths` converged to 1e-12, and the number of
+    steps (the last, small one included) with the same loop's to within one: a wrong f' still
+    finds the root, only more slowly.
+
+    Parameters
+    ----------
+    my_adaptive_h : callable
+        The student's Newton-Raphson loop for particle ``i``, returning h_i and the steps made.
+
+    Raises
+    ------
+    CheckFailed
+        At the first case that is off, naming the slip when it is a common one (no iteration,
+        the self term left out, a wrong f' such as the sign of d rho/dh).
+    """
+    cases = [
+        (uniform_positions(40), 20, 1.2),
+        (jittered_positions(100, 0.3, seed=4), 50, 1.2),
+        (jittered_positions(100, 0.3, seed=4), 0, 1.2),
+        (jittered_positions(60, 0.2, seed=5), 31, 2.0),
+        (jittered_positions(80, 0.45, seed=6), 7, 1.5),
+    ]
+    sigma = M4.normalisation(1)
+    for x, i, eta in cases:
+        call = f"{my_adaptive_h.__name__}(<{x.size} positions>, {i}, {eta:g})"
+        got = _call(my_adaptive_h, x.copy(), i, eta)
+        pair = _numbers(got, 2)
+        if pair is None or not pair[0] > 0:
+            raise CheckFailed(f"{call} must return two numbers, h_i > 0 and the steps made")
+        h, steps = pair
+        expected = float(adaptive_smoothing_lengths(x, 1.0, eta, tolerance=1e-12).h[i])
+        _, newton_steps = _newton_one(x, i, eta)
+        if math.isclose(h, expected, rel_tol=1e-8):
+            if abs(steps - newton_steps) <= 1:
+                continue
+            raise CheckFailed(
+                f"{call} found h_i = {h:.10g} in {steps:g} steps where Newton-Raphson needs "
+                f"{newton_steps}: f' = d rho/dh + eta/h^2 is off (check the sign of d rho/dh)"
+            )
+        if math.isclose(h, smoothing_length(x, eta), rel_tol=1e-9):
+            slip = "that is the starting h: iterate h <- h - f/f' until the step is below 1e-10 h"
+        elif math.isclose(h, _newton_one(x, i, eta, self_term=False)[0], rel_tol=1e-6):
+            slip = "the j = i term is missing from rho (a particle is its own neighbour)"
+        else:
+            ratio = sigma * float(np.sum(M4.shape(np.abs(x - x[i]) / h))) / eta
+            slip = f"there rho h / eta = {ratio:.6g}, not 1: check f, f' and the clamp"
+        raise CheckFailed(f"{call} returned h_i = {h:.10g}; expected {expected:.10g}: {slip}")
+    _passed(f"your Newton-Raphson loop finds h_i = eta / rho_i for {len(cases)} particles to 1e-8.")
 
 
 def check_kernel_shape(my_shape: Callable[[Any], Any], kernel: str) -> None:

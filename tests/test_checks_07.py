@@ -1,0 +1,163 @@
+"""Lesson 07's checks: right answers pass, the common slips are named in one sentence."""
+
+import numpy as np
+import pytest
+
+import sph_lib as sph
+from sph_lib.course import checks
+from sph_lib.course.checks import CheckFailed
+
+
+def periodic_rho(x, h, self_term=True):
+    r = x[:, None] - x[None, :]
+    r -= np.round(r)
+    rho = sph.cubic_spline(r, h).sum(axis=1)
+    return rho if self_term else rho - float(sph.cubic_spline(0.0, h))
+
+
+def bias_and_scatter(x, eta, *, h=None, self_term=True, rms=False, ddof=0, unit=None):
+    h = sph.smoothing_length(x, eta) if h is None else h
+    error = periodic_rho(x, h, self_term) / x.size - 1
+    scatter = np.sqrt(np.mean(error**2)) if rms else error.std(ddof=ddof)
+    return (h * x.size if unit is None else unit(h, x.size)), error.mean(), scatter
+
+
+def w_and_slope(q):
+    w = np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
+    dw = np.where(q < 1, -3 * q + 2.25 * q**2, np.where(q < 2, -0.75 * (2 - q) ** 2, 0.0))
+    return w, q * dw
+
+
+def drho_dh(r, h, sign=1.0, prefactor=True, chain=True, self_term=True):
+    q = np.abs(r) / h
+    w, slope = w_and_slope(q)
+    terms = (w if prefactor else 0) + (slope if chain else 0)
+    total = np.sum(terms) - (0.0 if self_term else 1.0)  # w(0) = 1, 0 w'(0) = 0
+    return sign * -2 / (3 * h**2) * total
+
+
+def adaptive_h(x, i, eta, sign=1.0, self_term=True, iterate=True):
+    """07's exercise 3 done right, or with a slip: (h_i, Newton-Raphson steps made)."""
+    r = x - x[i] if self_term else np.delete(x, i) - x[i]
+    h = sph.smoothing_length(x, eta)
+    for step in range(1, 101 if iterate else 1):
+        rho = np.sum(sph.cubic_spline(r, h))
+        slope = sign * drho_dh(r, h) + eta / h**2
+        new = np.clip(h - (rho - eta / h) / slope, 0.8 * h, 1.2 * h)
+        if abs(new - h) < 1e-10 * h:
+            return float(new), step
+        h = new
+    return float(h), 0
+
+
+def test_right_answers_pass(capsys):
+    checks.check_bias_and_scatter(bias_and_scatter)
+    checks.check_bias_and_scatter(lambda x, eta: bias_and_scatter(x, eta, ddof=1))
+    checks.check_bias_and_scatter(lambda x, eta: list(bias_and_scatter(x, eta)))
+    checks.check_drho_dh(drho_dh)
+    checks.check_adaptive_h(adaptive_h)
+    checks.check_adaptive_h(lambda x, i, eta: np.array(adaptive_h(x, i, eta)))
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 6 and all(line.startswith("Correct: ") for line in out)
+
+
+def test_the_library_agrees_with_the_checks_by_hand():
+    x = sph.jittered_positions(300, 0.3, seed=2)
+    h = sph.smoothing_length(x, 1.2)
+    assert np.allclose(periodic_rho(x, h), sph.density(x, h, boundary="periodic"), rtol=1e-12)
+    r, step = x - x[100], 1e-6 * h
+    numeric = (np.sum(sph.cubic_spline(r, h + step)) - np.sum(sph.cubic_spline(r, h - step))) / (
+        2 * step
+    )
+    assert drho_dh(r, h) == pytest.approx(numeric, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "answer, message",
+    [
+        (
+            lambda x, eta: bias_and_scatter(x, eta, h=eta / x.size),
+            r"expected .* \(h = 0\.8\d+ spacings\): that is h = eta/n; the exercise's h is eta "
+            r"times the mean nearest-neighbour distance, which disorder shortens$",
+        ),
+        (
+            lambda x, eta: bias_and_scatter(x, eta, self_term=False),
+            r"the j = i term m W\(0\) is missing",
+        ),
+        (lambda x, eta: bias_and_scatter(x, eta, rms=True), r"your scatter is the rms"),
+        (
+            lambda x, eta: (
+                lambda h: (
+                    h * x.size,
+                    *(lambda e: (e.mean(), e.std()))(sph.density(x, h) / x.size - 1),
+                )
+            )(sph.smoothing_length(x, eta)),
+            r"that is with open walls",
+        ),
+        (
+            lambda x, eta: bias_and_scatter(x, eta, unit=lambda h, n: h),
+            r"returned h = 0\.00\d+; give h in spacings, h n",
+        ),
+        (lambda x, eta: 0.1, r"must return three numbers \(h in spacings, bias, scatter\)"),
+        (lambda x, eta: (1.0, "0.1", None), r"must return three numbers"),
+    ],
+)
+def test_bias_and_scatter_names_the_slip(answer, message):
+    with pytest.raises(CheckFailed, match=message):
+        checks.check_bias_and_scatter(answer)
+
+
+@pytest.mark.parametrize(
+    "answer, message",
+    [
+        (lambda r, h: drho_dh(r, h, sign=-1.0), r"the sign is wrong"),
+        (lambda r, h: drho_dh(r, h, prefactor=False), r"the derivative of the prefactor 2/\(3h\)"),
+        (lambda r, h: drho_dh(r, h, chain=False), r"the term q w'\(q\) from dq/dh = -q/h"),
+        (lambda r, h: drho_dh(r, h, self_term=False), r"the j = i term is missing"),
+        (lambda r, h: 3 * drho_dh(r, h), r"expected -?\d.*: differentiate"),
+    ],
+)
+def test_drho_dh_names_the_slip(answer, message):
+    with pytest.raises(CheckFailed, match=message):
+        checks.check_drho_dh(answer)
+
+
+@pytest.mark.parametrize(
+    "answer, message",
+    [
+        (lambda x, i, eta: adaptive_h(x, i, eta, iterate=False), r"that is the starting h"),
+        (lambda x, i, eta: adaptive_h(x, i, eta, self_term=False), r"the j = i term is missing"),
+        (
+            lambda x, i, eta: adaptive_h(x, i, eta, sign=-1.0),
+            r"found h_i = 0\.0299\d+ in \d+ steps where Newton-Raphson needs \d: f' = d rho/dh "
+            r"\+ eta/h\^2 is off \(check the sign of d rho/dh\)",
+        ),
+        (
+            lambda x, i, eta: (1.1 * adaptive_h(x, i, eta)[0], 5),
+            r"there rho h / eta = 1\.\d+, not 1",
+        ),
+        (lambda x, i, eta: 0.03, r"must return two numbers, h_i > 0 and the steps made"),
+        (lambda x, i, eta: (-0.03, 4), r"must return two numbers, h_i > 0"),
+    ],
+)
+def test_adaptive_h_names_the_slip(answer, message):
+    with pytest.raises(CheckFailed, match=message):
+        checks.check_adaptive_h(answer)
+
+
+@pytest.mark.parametrize(
+    "check", [checks.check_bias_and_scatter, checks.check_drho_dh, checks.check_adaptive_h]
+)
+def test_the_stub_gets_through(check):
+    def stub(*_):
+        raise NotImplementedError("Exercise: replace this line with your solution")
+
+    with pytest.raises(NotImplementedError, match="replace this line"):
+        check(stub)
+
+
+def test_messages_are_one_sentence():
+    with pytest.raises(CheckFailed) as caught:
+        checks.check_bias_and_scatter(lambda x, eta: bias_and_scatter(x, eta, h=eta / x.size))
+    message = str(caught.value)
+    assert "\n" not in message and message.count(": ") <= 2
