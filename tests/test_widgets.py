@@ -81,3 +81,26 @@ def test_callback_work_is_timed():
     assert explorer.last_compute_seconds > 0 and explorer.last_render_seconds > 0
     pixels = np.frombuffer(explorer.image.value, dtype=np.uint8)
     assert pixels.size > 10_000
+
+
+def test_jitter_explorer_reports_bias_and_scatter_and_follows_the_data():
+    import sph_lib as sph
+
+    explorer = widgets.density_explorer(n=200, eta=1.2, treatment="periodic", jitter=0.3)
+    x = sph.jittered_positions(200, 0.3, seed=0)
+    h = sph.smoothing_length(x, 1.2)
+    error = sph.density(x, h, boundary="periodic") / 200 - 1
+    status = explorer.status.value
+    assert f"= {h * 200:.3f} spacings" in status
+    assert f"bias (mean of &rho;/n &minus; 1) {100 * error.mean():+.2f} %" in status
+    assert f"scatter (std) {100 * error.std():.2f} %" in status
+    whole = explorer.figure.axes[0]
+    before = explorer.image.value
+    explorer.set(eta=0.5, jitter=0.45)  # self term: rho/n up to about 3.4, beyond the old 1.5
+    low, high = whole.get_ylim()
+    particles = whole.lines[2].get_ydata()
+    assert low <= particles.min() and particles.max() <= high and high > 3
+    assert whole.lines[2].get_linestyle() == "None"  # dots, no joining line
+    assert explorer.image.value != before
+    explorer.set(n=1000)
+    assert len(whole.lines[1].get_xdata()) == 0  # no field between 1000 particles: a hairball

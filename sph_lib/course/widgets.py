@@ -26,6 +26,7 @@ from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
+from matplotlib.ticker import FormatStrFormatter
 from PIL import Image
 
 from ..density import density, edge_zone, shepard_density
@@ -478,6 +479,8 @@ def density_explorer(
         for ax in (whole, edge):
             lines[ax, "particles"].set(linestyle="none", ms=3)
             lines[ax, "field"].set(lw=0.8)
+        # the y-range moves with the data but the layout is fixed: tick labels of one width
+        whole.yaxis.set_major_formatter(FormatStrFormatter("%.2f"))
         # below the axes: the data are drawn over the background, so a legend inside is hidden
         whole.legend(loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=3, fontsize=9)
     else:
