@@ -514,13 +514,10 @@ def density_explorer(
                 lines[ax, "particles"].set_marker("o")
             else:
                 lines[ax, "particles"].set_marker(marker if ax is whole else "o")
-        if jitter_control:  # the y-range from the data, in steps of 0.25 so it rarely moves
-            low = min(float(np.min(v)) for v in shown_values)
-            high = max(float(np.max(v)) for v in shown_values)
-            whole.set_ylim(
-                max(0.0, 0.25 * math.floor(min(low, 0.9) / 0.25 - 0.2)),
-                0.25 * math.ceil(max(high, 1.1) / 0.25 + 0.2),
-            )
+        if jitter_control:
+            _follow_the_data(whole, shown_values)
+            for ax in (whole, edge):
+                lines[ax, "particles"].set_markersize(3 if n <= 1000 else 1.5)
         text = f"n = {n}, &eta; = {eta:.2f}, h = {h:.4g}"
         if jitter_control:
             text += f" = {h * n:.3f} spacings"
@@ -541,6 +538,23 @@ def density_explorer(
         )
 
     return Explorer("SPH density explorer", figure, controls, update, list(lines.values()))
+
+
+def _follow_the_data(ax: Any, values: Sequence[np.ndarray]) -> None:
+    """Set the y-range to hold ``values`` (and 0.9 to 1.1), in steps of 0.25.
+
+    The range stays as it is while it holds the data with at most one step to spare at
+    either end: a new range means drawing the whole background again, several times the cost
+    of a plain update, so it should not move at every step of a slider.
+    """
+    low = min(0.9, min(float(np.min(v)) for v in values))
+    high = max(1.1, max(float(np.max(v)) for v in values))
+    bottom = max(0.0, 0.25 * math.floor(low / 0.25 - 0.2))
+    top = 0.25 * math.ceil(high / 0.25 + 0.2)
+    now_bottom, now_top = ax.get_ylim()
+    if bottom - 0.25 <= now_bottom <= low and high <= now_top <= top + 0.25:
+        return
+    ax.set_ylim(bottom, top)
 
 
 # matplotlib's player takes Font Awesome icons from a CDN; offline they are blank. Plain glyphs
