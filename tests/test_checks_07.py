@@ -36,10 +36,10 @@ def drho_dh(r, h, sign=1.0, prefactor=True, chain=True, self_term=True):
     return sign * -2 / (3 * h**2) * total
 
 
-def adaptive_h(x, i, eta, sign=1.0, self_term=True, iterate=True):
+def adaptive_h(x, i, eta, sign=1.0, self_term=True, iterate=True, start_eta_over_n=False):
     """07's exercise 3 done right, or with a slip: (h_i, Newton-Raphson steps made)."""
     r = x - x[i] if self_term else np.delete(x, i) - x[i]
-    h = sph.smoothing_length(x, eta)
+    h = eta / x.size if start_eta_over_n else sph.smoothing_length(x, eta)
     for step in range(1, 101 if iterate else 1):
         rho = np.sum(sph.cubic_spline(r, h))
         slope = sign * drho_dh(r, h) + eta / h**2
@@ -132,6 +132,12 @@ def test_drho_dh_names_the_slip(answer, message):
             r"found h_i = 0\.0299\d+ in \d+ steps where Newton-Raphson needs \d: f' = d rho/dh "
             r"\+ eta/h\^2 is off \(check the sign of d rho/dh\)",
         ),
+        (
+            lambda x, i, eta: adaptive_h(x, i, eta, start_eta_over_n=True),
+            r"in 3 steps where Newton-Raphson needs 5: that is the count from h = eta/n; start "
+            r"from the exercise's h, eta times the mean nearest-neighbour distance$",
+        ),
+        (lambda x, i, eta: (adaptive_h(x, i, eta)[0], 1), r"start from the exercise's h and stop"),
         (
             lambda x, i, eta: (1.1 * adaptive_h(x, i, eta)[0], 5),
             r"there rho h / eta = 1\.\d+, not 1",

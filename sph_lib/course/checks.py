@@ -662,11 +662,13 @@ def check_drho_dh(my_drho_dh: Callable[[Any, float], Any]) -> None:
     _passed(f"your d rho/dh matches -2/(3h^2) sum [w + q w'(q)] for {len(cases)} particles.")
 
 
-def _newton_one(x: np.ndarray, i: int, eta: float, *, self_term: bool = True) -> tuple[float, int]:
-    """The loop of 07's exercise 3 (optionally without the self term): h_i and its steps."""
+def _newton_one(
+    x: np.ndarray, i: int, eta: float, *, self_term: bool = True, start: float | None = None
+) -> tuple[float, int]:
+    """The loop of 07's exercise 3 (or with a slip: no self term, another start): h_i, steps."""
     sigma = M4.normalisation(1)
     r = np.abs((np.delete(x, i) if not self_term else x) - x[i])
-    h = smoothing_length(x, eta)
+    h = smoothing_length(x, eta) if start is None else start
     for step in range(1, 101):
         q = r / h
         rho = sigma / h * float(np.sum(M4.shape(q)))
@@ -718,9 +720,16 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
         if math.isclose(h, expected, rel_tol=1e-8):
             if abs(steps - newton_steps) <= 1:
                 continue
+            if abs(steps - _newton_one(x, i, eta, start=eta / x.size)[1]) <= 1:
+                slip = "that is the count from h = eta/n; start from the exercise's h, eta times "
+                slip += "the mean nearest-neighbour distance"
+            elif steps > newton_steps:
+                slip = "f' = d rho/dh + eta/h^2 is off (check the sign of d rho/dh)"
+            else:
+                slip = "start from the exercise's h and stop when a step is below 1e-10 h"
             raise CheckFailed(
                 f"{call} found h_i = {h:.10g} in {steps:g} steps where Newton-Raphson needs "
-                f"{newton_steps}: f' = d rho/dh + eta/h^2 is off (check the sign of d rho/dh)"
+                f"{newton_steps}: {slip}"
             )
         if math.isclose(h, smoothing_length(x, eta), rel_tol=1e-9):
             slip = "that is the starting h: iterate h <- h - f/f' until the step is below 1e-10 h"
