@@ -1,0 +1,330 @@
+"""The exact Riemann solver for an ideal gas (Toro 2009, *Riemann Solvers and Numerical Methods
+for Fluid Dynamics*, chapter 4).
+
+Two constant states, ``left = (rho_L, u_L, p_L)`` for x < x0 and ``right = (rho_R, u_R, p_R)``
+for x > x0, meet at t = 0. The solution is self-similar in xi = (x - x0) / t: a left wave
+(shock or rarefaction), a contact, a right wave. The star pressure p* between them is the
+root of the pressure function (Toro eq. 4.5)
+
+.. math::
+
+    f(p) = f_L(p; W_L) + f_R(p; W_R) + (u_R - u_L) = 0,
+
+    f_K(p) = \\begin{cases}
+        (p - p_K) \\sqrt{A_K / (p + B_K)} & p > p_K \\text{ (shock)}, \\\\
+        \\frac{2 c_K}{\\gamma - 1} \\left[(p / p_K)^{(\\gamma - 1)/(2\\gamma)} - 1\\right]
+            & p \\le p_K \\text{ (rarefaction)},
+    \\end{cases}
+
+with :math:`A_K = 2 / ((\\gamma + 1) \\rho_K)`, :math:`B_K = p_K (\\gamma - 1)/(\\gamma + 1)`
+and :math:`c_K = \\sqrt{\\gamma p_K / \\rho_K}` (Toro eqs. 4.6, 4.7). It is found by
+Newton-Raphson from the two-rarefaction guess (Toro eq. 4.46); then
+:math:`u^* = \\tfrac12 (u_L + u_R) + \\tfrac12 [f_R(p^*) - f_L(p^*)]` (eq. 4.9).
+Vacuum is generated when :math:`2 (c_L + c_R) / (\\gamma - 1) \\le u_R - u_L` (eq. 4.40):
+then there is no star state and :func:`exact_riemann` raises ``ValueError``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validation import as_positive_scalar
+
+__all__ = ["RiemannSolution", "exact_riemann", "pressure_function", "star_state"]
+
+State = tuple[float, float, float]
+
+
+def _as_state(value: Any, name: str) -> State:
+    """(rho, u, p) as three floats with rho > 0 and p > 0, or a ValueError naming ``name``."""
+    try:
+        rho, u, p = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be three numbers (rho, u, p), got {value!r}") from None
+    if not (math.isfinite(rho) and rho > 0):
+        raise ValueError(f"{name} density must be a finite number > 0, got rho = {rho!r}")
+    if not math.isfinite(u):
+        raise ValueError(f"{name} velocity must be finite, got u = {u!r}")
+    if not (math.isfinite(p) and p > 0):
+        raise ValueError(f"{name} pressure must be a finite number > 0, got p = {p!r}")
+    return rho, u, p
+
+
+def _as_gamma(gamma: Any) -> float:
+    gamma = as_positive_scalar(gamma, "gamma")
+    if gamma <= 1.0:
+        raise ValueError(f"gamma must be > 1 for an ideal gas, got {gamma!r}")
+    return gamma
+
+
+def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float, float]:
+    """:math:`f_K(p)` and :math:`f_K'(p)` for one side (Toro eqs. 4.6, 4.7, 4.37).
+
+    Parameters
+    ----------
+    p : float
+        Trial star pressure, > 0.
+    state : tuple of float
+        (rho_K, u_K, p_K) of the side.
+    gamma : float, default 1.4
+        Ratio of specific heats.
+
+    Returns
+    -------
+    tuple of float
+        The value and the derivative: a shock branch for p > p_K, a rarefaction branch else.
+
+    Examples
+    --------
+    >>> f, df = pressure_function(0.30313, (1.0, 0.0, 1.0))   # Sod: left rarefaction
+    >>> round(f, 4), round(df, 4)
+    (-0.9275, 2.351)
+    """
+    rho_k, _, p_k = state
+    c_k = math.sqrt(gamma * p_k / rho_k)
+    if p > p_k:  # shock
+        a_k = 2.0 / ((gamma + 1.0) * rho_k)
+        b_k = (gamma - 1.0) / (gamma + 1.0) * p_k
+        root = math.sqrt(a_k / (p + b_k))
+        return (p - p_k) * root, root * (1.0 - 0.5 * (p - p_k) / (b_k + p))
+    ratio = p / p_k
+    exponent = (gamma - 1.0) / (2.0 * gamma)
+    value = 2.0 * c_k / (gamma - 1.0) * (ratio**exponent - 1.0)
+    return value, ratio ** (-(gamma + 1.0) / (2.0 * gamma)) / (rho_k * c_k)
+
+
+def star_state(
+    left: Any, right: Any, gamma: float = 1.4, *, tolerance: float = 1e-12
+) -> tuple[float, float, int]:
+    """The star pressure and velocity by Newton-Raphson on f(p) = 0 (Toro sec. 4.3.2).
+
+    Parameters
+    ----------
+    left, right : tuple of float
+        (rho, u, p) on each side; rho > 0, p > 0.
+    gamma : float, default 1.4
+        Ratio of specific heats, > 1.
+    tolerance : float, default 1e-12
+        Stop when the relative change of p between iterations is below this.
+
+    Returns
+    -------
+    tuple
+        (p_star, u_star, iterations).
+
+    Raises
+    ------
+    ValueError
+        On bad states or gamma, or if the states generate vacuum (eq. 4.40).
+
+    Examples
+    --------
+    >>> p, u, _ = star_state((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))   # Sod, Toro Table 4.3
+    >>> round(p, 5), round(u, 5)
+    (0.30313, 0.92745)
+    """
+    left, right, gamma = _as_state(left, "left"), _as_state(right, "right"), _as_gamma(gamma)
+    (rho_l, u_l, p_l), (rho_r, u_r, p_r) = left, right
+    c_l, c_r = math.sqrt(gamma * p_l / rho_l), math.sqrt(gamma * p_r / rho_r)
+    du = u_r - u_l
+    critical = 2.0 * (c_l + c_r) / (gamma - 1.0)
+    if critical <= du:
+        raise ValueError(
+            f"left, right: these states generate vacuum (Toro eq. 4.40): "
+            f"2 (c_L + c_R) / (gamma - 1) = {critical:.6g} <= u_R - u_L = {du:.6g}; "
+            f"there is no star state"
+        )
+    # two-rarefaction guess (Toro eq. 4.46): exact when both waves are rarefactions
+    z = (gamma - 1.0) / (2.0 * gamma)
+    p = ((c_l + c_r - 0.5 * (gamma - 1.0) * du) / (c_l / p_l**z + c_r / p_r**z)) ** (1.0 / z)
+    p = max(p, 1e-14 * max(p_l, p_r))
+    for iterations in range(1, 101):
+        f_l, df_l = pressure_function(p, left, gamma)
+        f_r, df_r = pressure_function(p, right, gamma)
+        new = p - (f_l + f_r + du) / (df_l + df_r)
+        if new <= 0.0:  # keep the pressure positive (near-vacuum middle states)
+            new = 0.1 * p
+        change = 2.0 * abs(new - p) / (new + p)
+        p = new
+        if change < tolerance:
+            break
+    else:  # pragma: no cover - f is monotone and concave: Newton always converges
+        raise ValueError("star_state: Newton-Raphson did not converge in 100 iterations")
+    f_l, _ = pressure_function(p, left, gamma)
+    f_r, _ = pressure_function(p, right, gamma)
+    return p, 0.5 * (u_l + u_r) + 0.5 * (f_r - f_l), iterations
+
+
+@dataclass(frozen=True)
+class RiemannSolution:
+    """The exact solution at positions x and time t (see :func:`exact_riemann`).
+
+    Attributes
+    ----------
+    x : numpy.ndarray
+        The positions asked for.
+    t : float
+        The time.
+    rho, u, p : numpy.ndarray
+        Density, velocity and pressure at x.
+    p_star, u_star : float
+        Pressure and velocity between the two waves.
+    rho_star_left, rho_star_right : float
+        Density left and right of the contact.
+    left_wave, right_wave : str
+        ``"shock"`` or ``"rarefaction"``.
+    speeds : dict of str to float
+        Wave speeds: ``left_head``, ``left_tail`` (equal for a shock), ``contact``,
+        ``right_tail``, ``right_head`` (equal for a shock).
+    gamma : float
+        Ratio of specific heats.
+    """
+
+    x: np.ndarray
+    t: float
+    rho: np.ndarray
+    u: np.ndarray
+    p: np.ndarray
+    p_star: float
+    u_star: float
+    rho_star_left: float
+    rho_star_right: float
+    left_wave: str
+    right_wave: str
+    speeds: dict[str, float]
+    gamma: float
+
+    @property
+    def thermal_energy(self) -> np.ndarray:
+        """Specific thermal energy e = p / ((gamma - 1) rho)."""
+        return self.p / ((self.gamma - 1.0) * self.rho)
+
+
+def _star_density(rho_k: float, p_k: float, p_star: float, gamma: float) -> float:
+    """rho* behind a shock (Toro eq. 4.50) or after a rarefaction (isentropic, eq. 4.53)."""
+    ratio = p_star / p_k
+    if p_star > p_k:
+        g = (gamma - 1.0) / (gamma + 1.0)
+        return rho_k * (ratio + g) / (g * ratio + 1.0)
+    return rho_k * ratio ** (1.0 / gamma)
+
+
+def _wave_speeds(
+    state: State, sign: float, p_star: float, u_star: float, rho_star: float, gamma: float
+) -> tuple[float, float]:
+    """(head, tail) speeds of one wave; sign = -1 for the left wave, +1 for the right."""
+    rho_k, u_k, p_k = state
+    c_k = math.sqrt(gamma * p_k / rho_k)
+    if p_star > p_k:  # shock speed (Toro eqs. 4.52, 4.59)
+        s = u_k + sign * c_k * math.sqrt(
+            (gamma + 1.0) / (2.0 * gamma) * p_star / p_k + (gamma - 1.0) / (2.0 * gamma)
+        )
+        return s, s
+    c_star = math.sqrt(gamma * p_star / rho_star)
+    return u_k + sign * c_k, u_star + sign * c_star  # eqs. 4.55, 4.62
+
+
+def exact_riemann(
+    x: Any, t: float, left: Any, right: Any, gamma: float = 1.4, x0: float = 0.0
+) -> RiemannSolution:
+    """The exact solution of the Riemann problem for an ideal gas (Toro, chapter 4).
+
+    Parameters
+    ----------
+    x : array_like
+        Positions at which to sample the solution.
+    t : float
+        Time, >= 0 (at t = 0 the initial states are returned).
+    left, right : tuple of float
+        (rho, u, p) left and right of ``x0``; rho > 0, p > 0.
+    gamma : float, default 1.4
+        Ratio of specific heats, > 1.
+    x0 : float, default 0.0
+        Position of the initial discontinuity.
+
+    Returns
+    -------
+    RiemannSolution
+        rho, u, p at x, the star state and the wave speeds.
+
+    Raises
+    ------
+    ValueError
+        On a non-positive density or pressure, gamma <= 1, t < 0, non-finite x, or states that
+        generate vacuum.
+
+    Examples
+    --------
+    >>> sod = exact_riemann([-0.3, -0.1, 0.2, 0.4], 0.2, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
+    >>> sod.left_wave, sod.right_wave, round(sod.rho_star_left, 5), round(sod.rho_star_right, 5)
+    ('rarefaction', 'shock', 0.42632, 0.26557)
+    >>> np.round(sod.rho, 4).tolist()
+    [1.0, 0.6029, 0.2656, 0.125]
+    """
+    left, right, gamma = _as_state(left, "left"), _as_state(right, "right"), _as_gamma(gamma)
+    try:
+        t = float(t)
+    except (TypeError, ValueError):
+        raise ValueError(f"t must be a finite number >= 0, got {t!r}") from None
+    if not (math.isfinite(t) and t >= 0.0):
+        raise ValueError(f"t must be a finite number >= 0, got {t!r}")
+    x0 = float(x0)
+    if not math.isfinite(x0):
+        raise ValueError(f"x0 must be finite, got {x0!r}")
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    if not np.isfinite(x).all():
+        raise ValueError("x must be finite: it holds NaN or inf")
+
+    p_star, u_star, _ = star_state(left, right, gamma)
+    rho_sl = _star_density(left[0], left[2], p_star, gamma)
+    rho_sr = _star_density(right[0], right[2], p_star, gamma)
+    left_head, left_tail = _wave_speeds(left, -1.0, p_star, u_star, rho_sl, gamma)
+    right_head, right_tail = _wave_speeds(right, 1.0, p_star, u_star, rho_sr, gamma)
+    speeds = {
+        "left_head": left_head,
+        "left_tail": left_tail,
+        "contact": u_star,
+        "right_tail": right_tail,
+        "right_head": right_head,
+    }
+    rho, u, p = (np.empty_like(x) for _ in range(3))
+    if t == 0.0:
+        xi = np.where(x < x0, -np.inf, np.inf)
+    else:
+        xi = (x - x0) / t
+    g1, g2 = (gamma - 1.0) / (gamma + 1.0), 2.0 / (gamma + 1.0)
+    for side, state, rho_s, head, tail, sign in (
+        (xi < u_star, left, rho_sl, left_head, left_tail, -1.0),
+        (xi >= u_star, right, rho_sr, right_head, right_tail, 1.0),
+    ):
+        rho_k, u_k, p_k = state
+        c_k = math.sqrt(gamma * p_k / rho_k)
+        outside = side & (sign * (xi - head) >= 0)  # not reached by the wave yet
+        star = side & (sign * (xi - tail) < 0)
+        fan = side & ~outside & ~star  # inside a rarefaction (empty for a shock)
+        rho[outside], u[outside], p[outside] = rho_k, u_k, p_k
+        rho[star], u[star], p[star] = rho_s, u_star, p_star
+        # Toro eqs. 4.56 (left fan) and 4.63 (right fan)
+        base = g2 - sign * g1 / c_k * (u_k - xi[fan])
+        rho[fan] = rho_k * base ** (2.0 / (gamma - 1.0))
+        u[fan] = g2 * (-sign * c_k + 0.5 * (gamma - 1.0) * u_k + xi[fan])
+        p[fan] = p_k * base ** (2.0 * gamma / (gamma - 1.0))
+    return RiemannSolution(
+        x=x,
+        t=t,
+        rho=rho,
+        u=u,
+        p=p,
+        p_star=p_star,
+        u_star=u_star,
+        rho_star_left=rho_sl,
+        rho_star_right=rho_sr,
+        left_wave="shock" if p_star > left[2] else "rarefaction",
+        right_wave="shock" if p_star > right[2] else "rarefaction",
+        speeds=speeds,
+        gamma=gamma,
+    )
