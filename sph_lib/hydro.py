@@ -8,7 +8,8 @@ spacing ratio is the density ratio. Each step:
    (:func:`~sph_lib.adaptive.newton_update`), started from the previous step's h. The grad-h
    term is :math:`\\Omega_a = 1 - \\frac{\\partial h_a}{\\partial \\rho_a} \\sum_b m
    \\frac{\\partial W_{ab}(h_a)}{\\partial h_a} = 1 + \\frac{h_a}{\\rho_a}
-   \\frac{\\partial \\rho_a}{\\partial h_a}` (1D, where :math:`\\partial h/\\partial\\rho = -h/\\rho`).
+   \\frac{\\partial \\rho_a}{\\partial h_a}`
+   (1D, where :math:`\\partial h/\\partial\\rho = -h/\\rho`).
 2. **Forces from the Lagrangian** :math:`L = \\sum_a m (\\tfrac12 v_a^2 - u_a(\\rho_a))`
    (Price 2012, eqs. 33-35), with :math:`\\nabla_a W_{ab} = \\hat r_{ab} F_{ab}`,
    :math:`F = \\sigma_1 h^{-2} w'(q)`:
@@ -30,7 +31,8 @@ spacing ratio is the density ratio. Each step:
    [F_{ab}(h_a)/(\\Omega_a\\rho_a) + F_{ab}(h_b)/(\\Omega_b\\rho_b)]`,
    :math:`v^u_{\\rm sig} = \\sqrt{|P_a - P_b| / \\bar\\rho_{ab}}`.
 5. **Kick-drift-kick leapfrog** with :math:`\\Delta t = \\min_a C h_a / v^{\\rm dt}_{\\rm sig,a}`,
-   :math:`v^{\\rm dt}_{\\rm sig,a} = \\max_b [\\max(c_a, c_b) + 2 \\max(0, -v_{ab}\\cdot\\hat r_{ab})]`,
+   :math:`v^{\\rm dt}_{\\rm sig,a} = \\max_b [\\max(c_a, c_b)
+   + 2 \\max(0, -v_{ab}\\cdot\\hat r_{ab})]`,
    and a force limit :math:`0.25 \\sqrt{h_a / |a_a|}`.
 
 **Walls: mirror ghosts.** Every particle within reach of a wall at x = -0.5 or 0.5 has a ghost
@@ -64,9 +66,9 @@ from .riemann import _as_gamma, _as_state, exact_riemann
 __all__ = [
     "BOX",
     "MAX_COURANT",
+    "SPHState",
     "ShockTubeParticles",
     "ShockTubeRun",
-    "SPHState",
     "l1_errors",
     "run_shock_tube",
     "shock_tube_particles",
@@ -265,9 +267,8 @@ def shock_tube_particles(
         [-half + (np.arange(n_left) + 0.5) * dx_l, (np.arange(n_right) + 0.5) * dx_r]
     )
     v = np.concatenate([np.full(n_left, v_l), np.full(n_right, v_r)])
-    u = np.concatenate(
-        [np.full(n_left, p_l / ((gamma - 1) * rho_l)), np.full(n_right, p_r / ((gamma - 1) * rho_r))]
-    )
+    u_l, u_r = p_l / ((gamma - 1) * rho_l), p_r / ((gamma - 1) * rho_r)
+    u = np.concatenate([np.full(n_left, u_l), np.full(n_right, u_r)])
     return x, v, u, m
 
 
@@ -499,7 +500,7 @@ def run_shock_tube(
     --------
     >>> run = run_shock_tube(n_left=100, t_end=0.05)
     >>> run.x.size, run.final.t, run.energy_error < 1e-3
-    (113, 0.05, True)
+    (112, 0.05, True)
     """
     left, right = _as_state(left, "left"), _as_state(right, "right")
     gamma = _as_gamma(gamma)

@@ -4,12 +4,23 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from .density import DensitySweep
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["LINE_STYLES", "MARKERS", "OKABE_ITO", "plot_density_sweep", "use_course_style"]
+    from .hydro import ShockTubeParticles, ShockTubeRun
+
+__all__ = [
+    "LINE_STYLES",
+    "MARKERS",
+    "OKABE_ITO",
+    "plot_density_sweep",
+    "plot_shock_tube",
+    "use_course_style",
+]
 
 OKABE_ITO = (
     "#0072B2",  # blue
@@ -104,3 +115,60 @@ def plot_density_sweep(sweep: DensitySweep, ax: Axes | None = None) -> Axes:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=10, loc="lower center", framealpha=0.9)
     return ax
+
+
+SHOCK_TUBE_PANELS = (
+    ("rho", "rho", "density $\\rho$"),
+    ("v", "u", "velocity $v$"),
+    ("p", "p", "pressure $P$"),
+    ("u", "thermal_energy", "thermal energy $u$"),
+)
+"""(particle field, exact-solution attribute, axis label) of the four shock-tube panels."""
+
+
+def plot_shock_tube(
+    run: ShockTubeRun,
+    axes: np.ndarray | None = None,
+    particles: ShockTubeParticles | None = None,
+    label: str = "SPH",
+) -> np.ndarray:
+    """Four panels (density, velocity, pressure, thermal energy): SPH particles against exact.
+
+    Parameters
+    ----------
+    run : ShockTubeRun
+        From :func:`~sph_lib.hydro.run_shock_tube` (supplies the states and gamma).
+    axes : array of 4 Axes, optional
+        Where to draw; a new 2 x 2 figure if omitted.
+    particles : ShockTubeParticles, optional
+        The snapshot to draw (default: the final state).
+    label : str, default "SPH"
+        Legend label of the particles.
+
+    Returns
+    -------
+    numpy.ndarray
+        The four axes.
+    """
+    from .riemann import exact_riemann
+
+    snap = run.final if particles is None else particles
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True, layout="constrained")
+    axes = np.asarray(axes).ravel()
+    grid = np.linspace(-0.5, 0.5, 2001)
+    exact = exact_riemann(grid, snap.t, run.left, run.right, run.gamma)
+    for ax, (field, attribute, name) in zip(axes, SHOCK_TUBE_PANELS, strict=True):
+        ax.plot(grid, getattr(exact, attribute), color=OKABE_ITO[7], lw=1.5, label="exact")
+        ax.plot(
+            snap.x, getattr(snap, field), ls="none", marker=".", ms=4, color=OKABE_ITO[1],
+            label=label,
+        )
+        ax.set_ylabel(name)
+        ax.set_title(f"{name}, t = {snap.t:g}")
+    for ax in axes[2:]:
+        ax.set_xlabel("position $x$")
+    axes[0].legend(loc="upper right")
+    return axes

@@ -142,7 +142,7 @@ def star_state(
     z = (gamma - 1.0) / (2.0 * gamma)
     p = ((c_l + c_r - 0.5 * (gamma - 1.0) * du) / (c_l / p_l**z + c_r / p_r**z)) ** (1.0 / z)
     p = max(p, 1e-14 * max(p_l, p_r))
-    for iterations in range(1, 101):
+    for iterations in range(1, 101):  # noqa: B007 - returned below
         f_l, df_l = pressure_function(p, left, gamma)
         f_r, df_r = pressure_function(p, right, gamma)
         new = p - (f_l + f_r + du) / (df_l + df_r)

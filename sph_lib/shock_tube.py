@@ -1,0 +1,137 @@
+"""Command-line Sod shock tube: ``python -m sph_lib.shock_tube`` or ``sph-shock-tube``.
+
+Runs :func:`~sph_lib.hydro.run_shock_tube` for Sod's states, writes the final particles as a
+``.txt`` (x, rho, v, p, u, h and the exact rho, v, p at each x) and a four-panel PNG (SPH
+against exact), both atomically, and prints the L1 errors over -0.4 < x < 0.4.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+import numpy as np
+
+from .hydro import ShockTubeRun, l1_errors, run_shock_tube
+from .io import atomic_write
+from .plotting import plot_shock_tube
+from .riemann import exact_riemann
+
+__all__ = ["SOD_LEFT", "SOD_RIGHT", "main", "write_shock_tube"]
+
+PROG = "sph-shock-tube"
+SOD_LEFT = (1.0, 0.0, 1.0)
+SOD_RIGHT = (0.125, 0.0, 0.1)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser of ``sph-shock-tube``."""
+    parser = _Parser(
+        prog=PROG,
+        description="SPH Sod shock tube against the exact Riemann solution (lesson 10).",
+    )
+    parser.add_argument("--n-left", type=_integer, default=400, help="particles left of x = 0")
+    parser.add_argument("--t-end", type=_number, default=0.2, help="end time (default 0.2)")
+    parser.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    return parser
+
+
+def write_shock_tube(path: str | Path, run: ShockTubeRun) -> Path:
+    """Write the final particles and the exact solution at their positions, atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.txt`` to write; its folder must exist.
+    run : ShockTubeRun
+        The run.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    final = run.final
+    exact = exact_riemann(final.x, final.t, run.left, run.right, run.gamma)
+    columns = np.column_stack(
+        [final.x, final.rho, final.v, final.p, final.u, final.h, exact.rho, exact.u, exact.p]
+    )
+    settings = ", ".join(f"{k} = {v}" for k, v in run.settings.items())
+    header = "\n".join(
+        [
+            "sph_lib SPH shock tube (lesson 10)",
+            f"left (rho, v, p) = {run.left}, right = {run.right}, gamma = {run.gamma}",
+            f"t = {final.t!r}, particles = {final.x.size}, mass = {final.m!r}",
+            settings,
+            "columns: x rho v p u h rho_exact v_exact p_exact",
+        ]
+    )
+    with atomic_write(path) as handle:
+        np.savetxt(handle, columns, fmt="%.17g", header=header)
+    return Path(path)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status (0 on success, 2 on bad input)."""
+    args = build_parser().parse_args(argv)
+    try:
+        run = run_shock_tube(SOD_LEFT, SOD_RIGHT, n_left=args.n_left, t_end=args.t_end)
+    except ValueError as error:
+        print(f"{PROG}: error: {error}", file=sys.stderr)
+        return 2
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        print(f"{PROG}: error: --out {str(args.out)!r}: {error.strerror}", file=sys.stderr)
+        return 2
+    stem = args.out / f"sod_n{args.n_left}"
+    table = write_shock_tube(stem.with_suffix(".txt"), run)
+
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(10, 7), layout="constrained")
+    plot_shock_tube(run, np.asarray(figure.subplots(2, 2, sharex=True)))
+    figure.suptitle(f"Sod shock tube: SPH ({run.x.size} particles) against exact")
+    picture = stem.with_suffix(".png")
+    with atomic_write(picture, "wb") as handle:
+        figure.savefig(handle, format="png", dpi=110)
+
+    errors = l1_errors(run)
+    print(
+        f"Sod shock tube: {run.x.size} particles ({args.n_left} left), t = {run.final.t:g}, "
+        f"{run.steps} steps, energy conserved to {run.energy_error:.1e}"
+    )
+    print(f"L1 errors over -0.4 < x < 0.4 ({errors['count']} particles):")
+    for name in ("rho", "v", "p", "u"):
+        print(f"  {name:>3} {errors[name]:.5f}")
+    print(f"wrote {table}")
+    print(f"wrote {picture}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

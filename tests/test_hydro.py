@@ -1,0 +1,155 @@
+"""The SPH shock tube: accuracy against the exact solution, conservation, dissipation switches."""
+
+import functools
+import math
+
+import numpy as np
+import pytest
+
+from sph_lib.hydro import (
+    MAX_COURANT,
+    l1_errors,
+    run_shock_tube,
+    shock_tube_particles,
+    sph_derivatives,
+)
+from sph_lib.riemann import exact_riemann
+
+SOD = ((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
+
+
+@functools.cache
+def sod(n_left=400, **kwargs):
+    return run_shock_tube(*SOD, n_left=n_left, **kwargs)
+
+
+def _contact_blip(run):
+    """Largest |P - P*| / P* within 0.03 of the contact."""
+    exact = exact_riemann(run.x, run.final.t, run.left, run.right, run.gamma)
+    near = np.abs(run.x - exact.u_star * run.final.t) < 0.03
+    return float(np.max(np.abs(run.p[near] - exact.p_star)) / exact.p_star)
+
+
+def _post_shock_ripple(run):
+    """rms of v - v_exact between the contact and the shock (0.03 clear of both)."""
+    exact = exact_riemann(run.x, run.final.t, run.left, run.right, run.gamma)
+    t = run.final.t
+    between = (run.x > exact.u_star * t + 0.03) & (run.x < exact.speeds["right_head"] * t - 0.02)
+    return float(np.sqrt(np.mean((run.v[between] - exact.u[between]) ** 2)))
+
+
+def test_setup_equal_masses_spacing_ratio_is_density_ratio():
+    x, v, u, m = shock_tube_particles(*SOD, n_left=400)
+    assert x.size == 450 and m == 0.00125
+    left, right = np.diff(x[:400]), np.diff(x[400:])
+    assert np.allclose(left, 0.00125) and np.allclose(right, 0.01)
+    assert np.allclose(u[:400], 2.5) and np.allclose(u[400:], 2.0)  # P / ((gamma - 1) rho)
+    assert np.all(v == 0)
+
+
+def test_sod_at_t_02_meets_the_issue_targets():
+    run = sod(400)
+    assert run.x.size == 450 and run.final.t == 0.2
+    errors = l1_errors(run)
+    assert errors["rho"] <= 0.005 and errors["v"] <= 0.008 and errors["p"] <= 0.005
+    for name in ("x", "rho", "v", "p", "u", "h"):
+        assert np.all(np.isfinite(getattr(run, name)))
+
+
+def test_l1_errors_fall_with_resolution():
+    errors = [l1_errors(sod(n)) for n in (200, 400, 800)]
+    for name in ("rho", "v", "p", "u"):
+        values = [e[name] for e in errors]
+        assert values[0] > values[1] > values[2], (name, values)
+    # measured order of the density error between 200 and 800: about 0.8 (shocks limit it to 1)
+    order = math.log(errors[0]["rho"] / errors[2]["rho"]) / math.log(4)
+    assert 0.5 < order < 1.2
+
+
+def test_energy_is_conserved_and_momentum_grows_by_the_wall_pressures():
+    run = sod(400)
+    assert run.energy_error < 1e-3
+    # mirror walls push with P_L = 1 and P_R = 0.1 while no wave has reached them
+    assert np.allclose(run.momentum, (1.0 - 0.1) * run.times, atol=1e-6)
+    assert np.all(np.diff(run.times) > 0) and run.times[0] == 0
+
+
+def test_no_viscosity_rings_behind_the_shock():
+    with_av, without = sod(400), sod(400, alpha=0.0, beta=0.0)
+    assert _post_shock_ripple(with_av) < 0.01
+    assert _post_shock_ripple(without) > 10 * _post_shock_ripple(with_av)
+    assert l1_errors(without)["v"] > 5 * l1_errors(with_av)["v"]
+
+
+def test_no_conductivity_leaves_a_pressure_blip_at_the_contact():
+    with_ac, without = sod(400), sod(400, alpha_u=0.0)
+    assert _contact_blip(with_ac) < 0.05
+    assert _contact_blip(without) > 0.1
+    assert _contact_blip(without) > 3 * _contact_blip(with_ac)
+
+
+def test_snapshots_land_on_the_requested_times():
+    run = run_shock_tube(*SOD, n_left=100, t_end=0.1, snapshots=[0.0, 0.05, 0.1])
+    assert [s.t for s in run.snapshots] == [0.0, 0.05, 0.1]
+    assert np.array_equal(run.snapshots[-1].x, run.x)
+    assert np.all(run.snapshots[0].v == 0)
+    assert 0.05 in run.times.tolist()
+
+
+def test_grad_h_terms_and_density_on_a_uniform_lattice():
+    x, v, u, m = shock_tube_particles((1.0, 0.0, 1.0), (1.0, 0.0, 1.0), n_left=50)
+    state = sph_derivatives(x, v, u, m, np.full(x.size, 1.2 / 100))
+    # a uniform lattice with mirror walls: rho is the lattice sum at eta = 1.2 everywhere,
+    # h = eta m / rho, Omega = 1 + (h / rho) d rho / dh, and no force or heating
+    assert np.allclose(state.rho, state.rho[0]) and abs(state.rho[0] - 1.0018) < 1e-3
+    assert np.allclose(state.h, 1.2 * m / state.rho)
+    assert np.all(np.abs(state.omega - 1) < 0.05)
+    assert np.max(np.abs(state.dvdt)) < 1e-10 and np.max(np.abs(state.dudt)) < 1e-10
+
+
+def test_momentum_and_energy_derivatives_conserve_with_equal_wall_pressures():
+    # random velocities in the middle, the same pressure at both walls: sum m dv/dt = 0
+    # (pairwise forces) and d/dt sum m (v^2/2 + u) = 0, with viscosity and conductivity on
+    rng = np.random.default_rng(1)
+    x, v, u, m = shock_tube_particles((1.0, 0.0, 1.0), (0.5, 0.0, 1.0), n_left=100)
+    middle = np.abs(x) < 0.3
+    v = np.where(middle, rng.normal(0, 0.3, x.size), 0.0)
+    u = u * (1 + 0.2 * middle * rng.random(x.size))
+    state = sph_derivatives(x, v, u, m, np.full(x.size, 0.006))
+    assert abs(np.sum(m * state.dvdt)) < 1e-10
+    power = np.sum(m * (v * state.dvdt + state.dudt))
+    assert abs(power) < 1e-10 * np.sum(m * np.abs(state.dudt))
+
+
+def test_courant_factor_above_the_limit_is_refused_and_at_the_limit_conserves():
+    run = run_shock_tube(*SOD, n_left=100, courant=MAX_COURANT)
+    assert run.energy_error < 1e-3
+    with pytest.raises(ValueError, match=r"courant must be in \(0, 0.6\] for a stable leapfrog"):
+        run_shock_tube(*SOD, n_left=100, courant=0.8)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(left=(0.0, 0.0, 1.0)), r"left density must be a finite number > 0"),
+        (dict(right=(0.125, 0.0, 0.0)), r"right pressure must be a finite number > 0"),
+        (dict(gamma=1.0), r"gamma must be > 1"),
+        (dict(t_end=0.0), r"t_end must be a finite number > 0, got 0.0"),
+        (dict(t_end=-1), r"t_end must be a finite number > 0"),
+        (dict(n_left=5), r"n_left must be an integer >= 10, got 5"),
+        (dict(n_left=40), r"n_left must be >= 80 for these densities: n_left=40 leaves 5"),
+        (dict(n_left=2.5), r"n_left must be an integer"),
+        (dict(courant=0.0), r"courant must be a finite number > 0"),
+        (dict(courant=1.0), r"courant must be in \(0, 0.6\]"),
+        (dict(alpha=-1.0), r"alpha must be a finite number >= 0, got -1.0"),
+        (dict(alpha_u=math.nan), r"alpha_u must be a finite number >= 0"),
+        (dict(eta=0.5), r"eta must exceed sigma_1 w\(0\)"),
+        (dict(kernel="M7"), r"kernel"),
+        (dict(snapshots=[0.3]), r"snapshots must lie in \[0, t_end=0.2\], got 0.3"),
+    ],
+)
+def test_bad_input_names_the_argument(kwargs, match):
+    args = dict(left=SOD[0], right=SOD[1], n_left=100)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        run_shock_tube(**args)

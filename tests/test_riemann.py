@@ -1,0 +1,142 @@
+"""The exact Riemann solver against Toro's published star states and the jump relations."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sph_lib.riemann import exact_riemann, pressure_function, star_state
+
+GAMMA = 1.4
+
+# Toro (2009), Tables 4.1 and 4.3: the five standard tests, (p*, u*, rho*_L, rho*_R)
+TORO_TESTS = [
+    ((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), ("0.30313", "0.92745", "0.42632", "0.26557")),
+    ((1.0, -2.0, 0.4), (1.0, 2.0, 0.4), ("0.00189", "0.00000", "0.02185", "0.02185")),
+    ((1.0, 0.0, 1000.0), (1.0, 0.0, 0.01), ("460.894", "19.5975", "0.57506", "5.99924")),
+    ((1.0, 0.0, 0.01), (1.0, 0.0, 100.0), ("46.0950", "-6.19633", "5.99242", "0.57511")),
+    (
+        (5.99924, 19.5975, 460.894),
+        (5.99242, -6.19633, 46.0950),
+        ("1691.64", "8.68975", "14.2823", "31.0426"),
+    ),
+]
+
+
+@pytest.mark.parametrize(("left", "right", "expected"), TORO_TESTS)
+def test_star_states_match_toro(left, right, expected):
+    sol = exact_riemann([0.0], 0.1, left, right, GAMMA)
+    got = (sol.p_star, sol.u_star, sol.rho_star_left, sol.rho_star_right)
+    for value, printed in zip(got, expected, strict=True):
+        # agree with Toro's table to the last digit it prints (test 5's inputs are themselves
+        # rounded to 6 figures, which moves u* by 2.4 units of its last digit: allow 3 there)
+        unit = 10.0 ** -len(printed.split(".")[1])
+        allowed = 3 * unit if left[0] > 5 else 0.5 * unit
+        assert abs(value - float(printed)) <= allowed
+
+
+def _rankine_hugoniot(rho_a, u_a, p_a, rho_b, u_b, p_b, s):
+    """Mass, momentum and energy fluxes across a discontinuity moving at s: all zero."""
+
+    def flux(rho, u, p):
+        e = p / (GAMMA - 1) + 0.5 * rho * u * u
+        return np.array([rho * (u - s), rho * u * (u - s) + p, e * (u - s) + p * u])
+
+    return flux(rho_a, u_a, p_a) - flux(rho_b, u_b, p_b)
+
+
+@pytest.mark.parametrize(("left", "right", "_"), TORO_TESTS)
+def test_shocks_satisfy_rankine_hugoniot_and_rarefactions_are_isentropic(left, right, _):
+    sol = exact_riemann([0.0], 1.0, left, right, GAMMA)
+    for side, state, rho_star, wave in (
+        ("left", left, sol.rho_star_left, sol.left_wave),
+        ("right", right, sol.rho_star_right, sol.right_wave),
+    ):
+        rho, u, p = state
+        if wave == "shock":
+            s = sol.speeds[f"{side}_head"]
+            jump = _rankine_hugoniot(rho, u, p, rho_star, sol.u_star, sol.p_star, s)
+            scale = np.abs(_rankine_hugoniot(rho, u, p, 0, 0, 0, s)) + 1.0
+            assert np.all(np.abs(jump) < 1e-10 * scale)
+        else:
+            # the entropy p / rho^gamma is unchanged through a rarefaction
+            assert sol.p_star / rho_star**GAMMA == pytest.approx(p / rho**GAMMA, rel=1e-12)
+            # and the Riemann invariant u +- 2c/(gamma-1) carried across it
+            sign = 1.0 if side == "left" else -1.0
+            c, c_star = math.sqrt(GAMMA * p / rho), math.sqrt(GAMMA * sol.p_star / rho_star)
+            assert sol.u_star + sign * 2 * c_star / (GAMMA - 1) == pytest.approx(
+                u + sign * 2 * c / (GAMMA - 1), rel=1e-12, abs=1e-12
+            )
+
+
+def test_sod_profile_is_continuous_through_the_fan_and_has_the_right_plateaus():
+    x = np.linspace(-0.5, 0.5, 20001)
+    sol = exact_riemann(x, 0.2, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA)
+    fan = (x > sol.speeds["left_head"] * 0.2) & (x < sol.speeds["left_tail"] * 0.2)
+    assert fan.sum() > 1000
+    # inside the fan everything is continuous (steps of one grid spacing are tiny)
+    assert np.max(np.abs(np.diff(sol.rho[fan]))) < 1e-3
+    # the fan joins the star state at its tail and the left state at its head
+    assert sol.rho[fan][0] == pytest.approx(1.0, abs=2e-3)
+    assert sol.rho[fan][-1] == pytest.approx(sol.rho_star_left, abs=2e-3)
+    # pressure and velocity are continuous across the contact, density is not
+    contact = np.searchsorted(x, sol.u_star * 0.2)
+    assert sol.p[contact - 2] == pytest.approx(sol.p[contact + 2]) == pytest.approx(sol.p_star)
+    assert sol.rho[contact - 2] - sol.rho[contact + 2] == pytest.approx(0.42632 - 0.26557, abs=1e-5)
+    assert sol.left_wave == "rarefaction" and sol.right_wave == "shock"
+    # the shock speed of Sod: 1.75216 (Toro)
+    assert sol.speeds["right_head"] == pytest.approx(1.75216, abs=1e-5)
+
+
+def test_time_zero_gives_the_initial_states_and_mirror_symmetry_holds():
+    sol = exact_riemann([-0.1, 0.1], 0.0, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
+    assert sol.rho.tolist() == [1.0, 0.125] and sol.p.tolist() == [1.0, 0.1]
+    x = np.linspace(-0.4, 0.4, 81)
+    a = exact_riemann(x, 0.2, (1.0, 0.3, 1.0), (0.125, -0.1, 0.1))
+    b = exact_riemann(-x, 0.2, (0.125, 0.1, 0.1), (1.0, -0.3, 1.0))
+    assert np.allclose(a.rho, b.rho) and np.allclose(a.p, b.p) and np.allclose(a.u, -b.u)
+
+
+def test_newton_derivative_matches_a_finite_difference():
+    for p in (0.05, 0.3, 2.0):
+        _, df = pressure_function(p, (1.0, 0.0, 1.0))
+        step = 1e-6 * p
+        numeric = (
+            pressure_function(p + step, (1.0, 0.0, 1.0))[0]
+            - pressure_function(p - step, (1.0, 0.0, 1.0))[0]
+        ) / (2 * step)
+        assert df == pytest.approx(numeric, rel=1e-6)
+
+
+def test_near_vacuum_is_solved_and_vacuum_is_a_clear_error():
+    # strong double rarefaction: the middle is almost empty but not quite
+    p, u, _ = star_state((1.0, -3.5, 0.4), (1.0, 3.5, 0.4))
+    assert 0 < p < 1e-5 and u == pytest.approx(0.0, abs=1e-12)
+    sol = exact_riemann(np.linspace(-1, 1, 101), 0.1, (1.0, -3.5, 0.4), (1.0, 3.5, 0.4))
+    assert np.all(np.isfinite(sol.rho)) and np.all(sol.rho > 0)
+    # 2 (c_L + c_R) / (gamma - 1) = 7.48 < u_R - u_L = 10: vacuum
+    with pytest.raises(ValueError, match=r"left, right: these states generate vacuum"):
+        exact_riemann([0.0], 0.1, (1.0, -5.0, 0.4), (1.0, 5.0, 0.4))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(left=(0.0, 0.0, 1.0)), r"left density must be a finite number > 0, got rho = 0.0"),
+        (
+            dict(right=(0.125, 0.0, -0.1)),
+            r"right pressure must be a finite number > 0, got p = -0.1",
+        ),
+        (dict(left=(1.0, math.nan, 1.0)), r"left velocity must be finite"),
+        (dict(left=(1.0, 1.0)), r"left must be three numbers"),
+        (dict(gamma=1.0), r"gamma must be > 1 for an ideal gas, got 1.0"),
+        (dict(gamma=-2), r"gamma must be a finite number > 0"),
+        (dict(t=-0.1), r"t must be a finite number >= 0, got -0.1"),
+        (dict(x=[0.0, math.inf]), r"x must be finite"),
+    ],
+)
+def test_bad_input_names_the_argument(kwargs, match):
+    args = dict(x=[0.0], t=0.1, left=(1.0, 0.0, 1.0), right=(0.125, 0.0, 0.1), gamma=1.4)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        exact_riemann(**args)
