@@ -369,21 +369,29 @@ def sph_derivatives(
         real_i, real_j = (i < n).astype(float), (j < n).astype(float)
         pi, pj = parent[i], parent[j]
         ti, tj = np.where(i < n, i, 0), np.where(j < n, j, 0)  # ghost ends add zero weight
-        # density iteration on the fixed pair list (gather: each particle with its own h)
+        # density iteration on the fixed pair list (gather: each particle with its own h);
+        # after each pass only the pairs of the particles not yet converged are summed again
+        real_i_mask, real_j_mask = i < n, j < n
+        targets = np.concatenate([i[real_i_mask], j[real_j_mask]])
+        distances = np.concatenate([r[real_i_mask], r[real_j_mask]])
+        active = np.ones(n, dtype=bool)
+        rho, drho_dh = np.empty(n), np.empty(n)
         for _ in range(100):
-            qi, qj = r / h[pi], r / h[pj]
-            wi, wj = kernel.shape(qi), kernel.shape(qj)
-            si = wi + qi * kernel.shape_derivative(qi)
-            sj = wj + qj * kernel.shape_derivative(qj)
-            wsum = w0 + np.bincount(ti, wi * real_i, n) + np.bincount(tj, wj * real_j, n)
-            ssum = w0 + np.bincount(ti, si * real_i, n) + np.bincount(tj, sj * real_j, n)
-            rho = m * sigma / h * wsum
-            drho_dh = -m * sigma / h**2 * ssum
-            new = newton_update(h, rho, drho_dh, eta, m)
-            converged = bool(np.all(np.abs(new - h) < _H_TOLERANCE * h))
-            if converged:
+            q = distances / h[targets]
+            w = kernel.shape(q)
+            slope = w + q * kernel.shape_derivative(q)
+            idx = np.flatnonzero(active)
+            h_a = h[idx]
+            rho[idx] = m * sigma / h_a * (w0 + np.bincount(targets, w, n)[idx])
+            drho_dh[idx] = -m * sigma / h_a**2 * (w0 + np.bincount(targets, slope, n)[idx])
+            new = newton_update(h_a, rho[idx], drho_dh[idx], eta, m)
+            done = np.abs(new - h_a) < _H_TOLERANCE * h_a
+            h[idx[~done]] = new[~done]
+            active[idx[done]] = False
+            if not active.any():
                 break
-            h = new
+            keep = active[targets]
+            targets, distances = targets[keep], distances[keep]
         else:
             raise ValueError("sph_derivatives: the density iteration did not converge")
         if np.all(h <= _MARGIN * h_build):
