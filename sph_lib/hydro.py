@@ -69,6 +69,7 @@ __all__ = [
     "SPHState",
     "ShockTubeParticles",
     "ShockTubeRun",
+    "courant_time_step",
     "l1_errors",
     "run_shock_tube",
     "shock_tube_particles",
@@ -311,6 +312,61 @@ def _pair_list(xs: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return np.concatenate(first), np.concatenate(second)
 
 
+def _courant_step(
+    c: np.ndarray,
+    h: np.ndarray,
+    targets_i: np.ndarray,
+    targets_j: np.ndarray,
+    inside_i: np.ndarray,
+    inside_j: np.ndarray,
+    vsig_pair: np.ndarray,
+    courant: float,
+) -> float:
+    """C min_a h_a / v_sig,a with v_sig,a the largest of c_a and its pairs' signal speeds."""
+    vsig = c.copy()
+    np.maximum.at(vsig, targets_i, vsig_pair[inside_i])
+    np.maximum.at(vsig, targets_j, vsig_pair[inside_j])
+    return courant * float(np.min(h / vsig))
+
+
+def courant_time_step(
+    x: Any, v: Any, c: Any, h: Any, courant: float = 0.3, kernel: Kernel | str = "M4"
+) -> float:
+    """The Courant time step of the shock tube (module docstring, item 5), open boundaries.
+
+    :math:`\\Delta t = C \\min_a h_a / v_{\\rm sig,a}`, :math:`v_{\\rm sig,a} = \\max_b
+    [\\max(c_a, c_b) + 2 \\max(0, -v_{ab} \\cdot \\hat r_{ab})]` over b = a and the neighbours
+    within the support of :math:`h_a`.
+
+    Parameters
+    ----------
+    x, v, c, h : array_like
+        Positions (ascending), velocities, sound speeds and smoothing lengths.
+    courant : float, default 0.3
+        The Courant factor C.
+    kernel : Kernel or str, default "M4"
+        Sets the support.
+
+    Returns
+    -------
+    float
+        The time step.
+
+    Examples
+    --------
+    >>> round(courant_time_step([0.0, 0.1, 0.2], [0.0, 0.0, 0.0], [1.0, 1.0, 2.0], [0.1] * 3), 4)
+    0.015
+    """
+    x, v, c, h = (np.asarray(a, dtype=float) for a in (x, v, c, h))
+    support = get_kernel(kernel).support
+    i, j = _pair_list(x, support * h)
+    r = x[j] - x[i]
+    vr = (v[i] - v[j]) * np.sign(x[i] - x[j])
+    vsig_pair = np.maximum(c[i], c[j]) + 2.0 * np.abs(np.minimum(vr, 0.0))
+    inside_i, inside_j = r < support * h[i], r < support * h[j]
+    return _courant_step(c, h, i[inside_i], j[inside_j], inside_i, inside_j, vsig_pair, courant)
+
+
 def sph_derivatives(
     x: np.ndarray,
     v: np.ndarray,
@@ -424,13 +480,16 @@ def sph_derivatives(
         heat = m * alpha_u * vsig_u * (u[pi] - u[pj]) * bracket
         dudt += np.bincount(ti, heat * real_i, n) - np.bincount(tj, heat * real_j, n)
     # time step: signal speed over each particle's neighbours (only pairs within its support)
-    vsig_pair = np.maximum(ci, cj) + 2.0 * np.abs(approaching)
-    vsig = c.copy()
-    inside_i = (real_i > 0) & (r < support * hi)
-    inside_j = (real_j > 0) & (r < support * hj)
-    np.maximum.at(vsig, ti[inside_i], vsig_pair[inside_i])
-    np.maximum.at(vsig, tj[inside_j], vsig_pair[inside_j])
-    dt_courant = courant * float(np.min(h / vsig))
+    dt_courant = _courant_step(
+        c,
+        h,
+        ti[(real_i > 0) & (r < support * hi)],
+        tj[(real_j > 0) & (r < support * hj)],
+        (real_i > 0) & (r < support * hi),
+        (real_j > 0) & (r < support * hj),
+        np.maximum(ci, cj) + 2.0 * np.abs(approaching),
+        courant,
+    )
     accel = np.abs(dvdt)
     with np.errstate(divide="ignore"):
         dt_force = _FORCE_FACTOR * float(np.min(np.sqrt(h / accel)))

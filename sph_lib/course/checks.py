@@ -18,12 +18,15 @@ import numpy as np
 
 from ..adaptive import newton_update
 from ..density import density, edge_zone, shepard_density
+from ..hydro import courant_time_step, shock_tube_particles, sph_derivatives
 from ..kernels import M4, get_kernel, matched_eta
 from ..neighbours import neighbour_counts
 from ..particles import jittered_positions, smoothing_length, uniform_positions
+from ..riemann import pressure_function, star_state
 
 __all__ = [
     "CheckFailed",
+    "check_acceleration",
     "check_affected_count",
     "check_density",
     "check_density_field",
@@ -38,8 +41,11 @@ __all__ = [
     "check_noise",
     "check_normalisation",
     "check_positions",
+    "check_pressure_function",
     "check_shepard",
     "check_smoothing_length",
+    "check_star_pressure",
+    "check_time_step",
 ]
 
 
@@ -613,3 +619,155 @@ def check_matched_eta(my_matched_eta: Callable[[str, float], Any]) -> None:
                 f"{expected:.4f} (eta times M4's width over {name}'s width)"
             )
     _passed(f"your matched eta is right for {len(cases)} kernels and etas, to 1e-3.")
+
+
+# Toro (2009), Table 4.1: the five standard Riemann problems, (left, right) as (rho, u, p)
+_TORO_TESTS = (
+    ((1.0, 0.0, 1.0), (0.125, 0.0, 0.1)),
+    ((1.0, -2.0, 0.4), (1.0, 2.0, 0.4)),
+    ((1.0, 0.0, 1000.0), (1.0, 0.0, 0.01)),
+    ((1.0, 0.0, 0.01), (1.0, 0.0, 100.0)),
+    ((5.99924, 19.5975, 460.894), (5.99242, -6.19633, 46.0950)),
+)
+
+
+def check_pressure_function(my_pressure_function: Callable[..., Any]) -> None:
+    """Check ``my_pressure_function(p, rho_k, p_k, gamma)``: Toro's f_K(p) for one side.
+
+    Parameters
+    ----------
+    my_pressure_function : callable
+        The student's f_K for one trial pressure (a float).
+
+    Raises
+    ------
+    CheckFailed
+        At the first (p, state) where it differs by more than 1e-9 relative.
+    """
+    cases = [
+        (p, rho_k, p_k, gamma)
+        for rho_k, p_k in ((1.0, 1.0), (0.125, 0.1), (5.0, 460.0))
+        for p in (0.01 * p_k, 0.3 * p_k, p_k, 3.0 * p_k, 50.0 * p_k)
+        for gamma in (1.4, 5.0 / 3.0)
+    ]
+    for p, rho_k, p_k, gamma in cases:
+        expected = pressure_function(p, (rho_k, 0.0, p_k), gamma)[0]
+        got = _call(my_pressure_function, p, rho_k, p_k, gamma)
+        if not _matches(got, expected, rel_tol=1e-9) and not (
+            expected == 0.0 and _matches(got, 0.0)
+        ):
+            branch = "shock, p > p_K" if p > p_k else "rarefaction, p <= p_K"
+            raise CheckFailed(
+                f"{my_pressure_function.__name__}({p:g}, {rho_k:g}, {p_k:g}, {gamma:.4g}) "
+                f"returned {got!r}; expected {expected:.8g} ({branch}): check which branch "
+                f"you take, A_K = 2/((gamma+1) rho_K), B_K = (gamma-1)/(gamma+1) p_K and the "
+                f"exponent (gamma-1)/(2 gamma)"
+            )
+    _passed(f"your f_K(p) matches on both branches in {len(cases)} cases.")
+
+
+def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
+    """Check ``my_star_pressure(left, right, gamma)``: p* by Newton-Raphson on f(p) = 0.
+
+    Parameters
+    ----------
+    my_star_pressure : callable
+        The student's solver, for states (rho, u, p).
+
+    Raises
+    ------
+    CheckFailed
+        At the first of Toro's five tests where p* is off by more than 1e-6 relative.
+    """
+    for k, (left, right) in enumerate(_TORO_TESTS, start=1):
+        expected = star_state(left, right, 1.4)[0]
+        got = _call(my_star_pressure, left, right, 1.4)
+        if not _matches(got, expected, rel_tol=1e-6):
+            raise CheckFailed(
+                f"{my_star_pressure.__name__}(left, right, 1.4) returned {got!r} for Toro's "
+                f"test {k}; expected p* = {expected:.6g}: f(p) = f_L(p) + f_R(p) + (u_R - u_L) "
+                f"needs both sides and the velocity jump, each Newton step is p - f/f', and it "
+                f"must iterate until p stops changing"
+            )
+    _passed("your Newton iteration finds p* of Toro's five tests to 1e-6.")
+
+
+def _tube_state(seed: int = 3) -> tuple[np.ndarray, float, Any]:
+    """A disordered, unevenly heated tube and its SPH state without dissipation."""
+    rng = np.random.default_rng(seed)
+    x, v, u, m = shock_tube_particles((1.0, 0.0, 1.0), (0.5, 0.0, 0.6), n_left=80)
+    spacing = np.diff(x).min()
+    x = x + rng.uniform(-0.2, 0.2, x.size) * spacing
+    u = u * rng.uniform(0.8, 1.2, x.size)
+    state = sph_derivatives(x, v, u, m, 1.2 * np.gradient(x), alpha=0.0, beta=0.0, alpha_u=0.0)
+    return x, m, state
+
+
+def check_acceleration(my_acceleration: Callable[..., Any]) -> None:
+    """Check ``my_acceleration(i, x, rho, p, omega, h, m)``: dv_i/dt from the pressure forces.
+
+    Parameters
+    ----------
+    my_acceleration : callable
+        The student's momentum equation for particle ``i`` (grad-h form, no viscosity).
+
+    Raises
+    ------
+    CheckFailed
+        At the first particle where it differs by more than 1e-8 relative.
+    """
+    x, m, state = _tube_state()
+    inside = np.flatnonzero(np.abs(x) < 0.3)
+    for i in inside[:: max(1, inside.size // 12)]:
+        expected = float(state.dvdt[i])
+        got = _call(
+            my_acceleration,
+            int(i),
+            x.copy(),
+            state.rho.copy(),
+            state.p.copy(),
+            state.omega.copy(),
+            state.h.copy(),
+            m,
+        )
+        if not _matches(got, expected, rel_tol=1e-8):
+            raise CheckFailed(
+                f"{my_acceleration.__name__}({int(i)}, x, rho, p, omega, h, m) returned "
+                f"{got!r}; expected {expected:.8g}: the usual slips are a missing 1/Omega, one "
+                f"h for both kernel gradients (P_i goes with h_i, P_j with h_j), "
+                f"dW/dr = (2/3) w'(q) / h^2 without its 1/h^2, or the sign of x_i - x_j"
+            )
+    _passed("your momentum equation matches the library's on 12 particles of a disordered tube.")
+
+
+def check_time_step(my_time_step: Callable[..., Any]) -> None:
+    """Check ``my_time_step(x, v, c, h, courant)``: the Courant time step of the shock tube.
+
+    Parameters
+    ----------
+    my_time_step : callable
+        The student's dt for sorted positions, velocities, sound speeds and h.
+
+    Raises
+    ------
+    CheckFailed
+        At the first configuration where dt differs by more than 1e-9 relative.
+    """
+    rng = np.random.default_rng(11)
+    for trial in range(6):
+        n = 40
+        x = np.sort(rng.uniform(0.0, 1.0, n))
+        v = rng.normal(0.0, 1.0, n) * (trial > 0)
+        c = rng.uniform(0.5, 2.0, n)
+        h = rng.uniform(0.02, 0.06, n)
+        expected = courant_time_step(x, v, c, h, 0.3)
+        got = _call(my_time_step, x.copy(), v.copy(), c.copy(), h.copy(), 0.3)
+        if not _matches(got, expected, rel_tol=1e-9):
+            raise CheckFailed(
+                f"{my_time_step.__name__}(x, v, c, h, 0.3) returned {got!r} for "
+                f"{'particles at rest' if trial == 0 else 'moving particles'}; expected "
+                f"{expected:.8g}: take the min over particles of C h_a / v_sig,a, with v_sig,a "
+                f"the max over neighbours within 2 h_a of max(c_a, c_b) + 2 max(0, -v_ab.r_ab), "
+                f"only approaching pairs adding to it"
+            )
+    _passed("your Courant time step matches in 6 configurations, at rest and moving.")

@@ -28,6 +28,7 @@ from matplotlib.patches import Polygon
 from PIL import Image
 
 from ..density import density, edge_zone, shepard_density
+from ..hydro import ShockTubeRun, l1_errors, run_shock_tube
 from ..kernels import KERNELS, M4, get_kernel
 from ..neighbours import find_neighbours
 from ..particles import (
@@ -36,10 +37,12 @@ from ..particles import (
     smoothing_length,
     uniform_positions,
 )
-from ..plotting import OKABE_ITO
+from ..plotting import OKABE_ITO, SHOCK_TUBE_PANELS
+from ..riemann import exact_riemann
 
 __all__ = [
     "DENSITY_N_OPTIONS",
+    "DISSIPATION",
     "TREATMENTS",
     "Explorer",
     "PrecomputedSweep",
@@ -47,6 +50,8 @@ __all__ = [
     "kernel_explorer",
     "particles_explorer",
     "precomputed_sweep",
+    "shock_tube_explorer",
+    "shock_tube_runs",
 ]
 
 DENSITY_N_OPTIONS = (10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10_000)
@@ -640,3 +645,126 @@ def precomputed_sweep(
         explorer.set(**base)
     shown = ", ".join(_shown(v) for v in values)
     return PrecomputedSweep(player, f"{explorer.title}: precomputed sweep of {name} over {shown}")
+
+
+DISSIPATION = {
+    "viscosity and conductivity": {},
+    "no viscosity": {"alpha": 0.0, "beta": 0.0},
+    "no conductivity": {"alpha_u": 0.0},
+}
+"""The shock-tube explorer's dropdown: the keyword arguments of each run."""
+
+
+def shock_tube_runs(
+    n_left: int = 100, times: Sequence[float] = (0.0, 0.05, 0.1, 0.15, 0.2)
+) -> dict[str, ShockTubeRun]:
+    """Sod runs for each entry of :data:`DISSIPATION`, with snapshots at ``times`` (lesson 10).
+
+    Parameters
+    ----------
+    n_left : int, default 100
+        Particles left of the diaphragm (small, so the three runs take about a second).
+    times : sequence of float
+        Snapshot times; the last is the end time.
+
+    Returns
+    -------
+    dict
+        Dropdown label to run.
+    """
+    times = sorted(float(t) for t in times)
+    return {
+        label: run_shock_tube(n_left=n_left, t_end=times[-1], snapshots=times, **options)
+        for label, options in DISSIPATION.items()
+    }
+
+
+def shock_tube_explorer(
+    runs: Mapping[str, ShockTubeRun], t: float | None = None, dissipation: str | None = None
+) -> Explorer:
+    """The Sod shock tube in four panels, SPH against exact, with a time slider (lesson 10).
+
+    A slider over the runs' snapshot times and a dropdown over the runs (viscosity and
+    conductivity on, or one of them off). Nothing is computed on a slider move: the runs are
+    made once, by :func:`shock_tube_runs`.
+
+    Parameters
+    ----------
+    runs : Mapping[str, ShockTubeRun]
+        Label to run; every run must have the same snapshot times.
+    t : float, optional
+        Initial time (default: the last snapshot).
+    dissipation : str, optional
+        Initial run (default: the first).
+
+    Returns
+    -------
+    Explorer
+        Display it in a notebook cell.
+
+    Raises
+    ------
+    ValueError
+        If the runs are empty or their snapshot times differ, or ``t`` or ``dissipation`` is
+        not among them.
+    """
+    if not runs:
+        raise ValueError("runs must hold at least one run, got none")
+    labels = list(runs)
+    times = [s.t for s in runs[labels[0]].snapshots]
+    if not times or any([s.t for s in run.snapshots] != times for run in runs.values()):
+        raise ValueError("runs must all have the same, non-empty list of snapshot times")
+    t = times[-1] if t is None else t
+    dissipation = labels[0] if dissipation is None else dissipation
+    if t not in times:
+        raise ValueError(f"t must be one of the snapshot times {times}, got {t!r}")
+    if dissipation not in runs:
+        raise ValueError(f"dissipation must be one of {labels}, got {dissipation!r}")
+    controls: dict[str, widgets.ValueWidget] = {
+        "t": widgets.SelectionSlider(
+            options=times, value=t, description="t", continuous_update=False, style=_SLIDER_STYLE
+        ),
+        "dissipation": widgets.Dropdown(
+            options=labels, value=dissipation, description="dissipation", style=_SLIDER_STYLE
+        ),
+    }
+    figure = Figure(figsize=(11, 6.4), layout="constrained")
+    axes = figure.subplots(2, 2, sharex=True).ravel()
+    grid = np.linspace(-0.5, 0.5, 1001)
+    exact_lines, particle_lines = [], []
+    for k, (ax, (field, _, name)) in enumerate(zip(axes, SHOCK_TUBE_PANELS, strict=True)):
+        values = np.concatenate([getattr(s, field) for r in runs.values() for s in r.snapshots])
+        low, high = float(values.min()), float(values.max())
+        pad = 0.06 * (high - low)
+        ax.set_ylim(low - pad, high + pad)
+        ax.set_xlim(-0.5, 0.5)
+        (line,) = ax.plot([], [], color=OKABE_ITO[7], lw=1.5, label="exact")
+        (points,) = ax.plot(
+            [], [], ls="none", marker=".", ms=5, color=OKABE_ITO[1], label="SPH particles"
+        )
+        exact_lines.append(line)
+        particle_lines.append(points)
+        _style_axes(ax, name, "position x" if k >= 2 else "", name)
+    axes[1].legend(loc="upper right", fontsize=9, framealpha=0.9)
+
+    def update(t: float, dissipation: str) -> str:
+        run = runs[dissipation]
+        snap = next(s for s in run.snapshots if s.t == t)
+        exact = exact_riemann(grid, t, run.left, run.right, run.gamma)
+        for (field, attribute, _), line, points in zip(
+            SHOCK_TUBE_PANELS, exact_lines, particle_lines, strict=True
+        ):
+            line.set_data(grid, getattr(exact, attribute))
+            points.set_data(snap.x, getattr(snap, field))
+        text = f"{dissipation}, t = {t:g}, {snap.x.size} particles"
+        if t > 0:
+            errors = l1_errors(run, snap)
+            text += (
+                f": L1 errors over -0.4 &lt; x &lt; 0.4: density {errors['rho']:.4f}, "
+                f"velocity {errors['v']:.4f}, pressure {errors['p']:.4f}"
+            )
+        return text
+
+    return Explorer(
+        "Sod shock tube explorer", figure, controls, update, exact_lines + particle_lines
+    )
