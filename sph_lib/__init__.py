@@ -13,7 +13,9 @@ The exercise (Theoretical and Computational Star Formation, exercise 2) in libra
 Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "periodic")``),
 :func:`shepard_density`, the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`,
 :data:`GAUSSIAN`, disordered particles (:func:`jittered_positions`, :func:`random_positions`)
-and per-particle smoothing lengths (:func:`adaptive_smoothing_lengths`).
+and per-particle smoothing lengths (:func:`adaptive_smoothing_lengths`). Lesson 10 moves the
+particles: :func:`run_shock_tube` (SPH hydrodynamics, :mod:`sph_lib.hydro`) against
+:func:`exact_riemann` (the exact Riemann solver, :mod:`sph_lib.riemann`).
 """
 
 from .adaptive import AdaptiveSmoothing, adaptive_smoothing_lengths, newton_update
@@ -27,6 +29,7 @@ from .density import (
     shepard_density,
     sweep_eta,
 )
+from .hydro import ShockTubeRun, l1_errors, run_shock_tube
 from .io import read_results, write_results
 from .kernels import (
     GAUSSIAN,
@@ -49,7 +52,8 @@ from .particles import (
     smoothing_length,
     uniform_positions,
 )
-from .plotting import OKABE_ITO, plot_density_sweep, use_course_style
+from .plotting import OKABE_ITO, plot_density_sweep, plot_shock_tube, use_course_style
+from .riemann import RiemannSolution, exact_riemann
 
 __version__ = "0.1.0"
 
@@ -66,23 +70,29 @@ __all__ = [
     "DensitySweep",
     "EdgeZone",
     "Kernel",
+    "RiemannSolution",
+    "ShockTubeRun",
     "__version__",
     "adaptive_smoothing_lengths",
     "cubic_spline",
     "density",
     "density_bruteforce",
     "edge_zone",
+    "exact_riemann",
     "find_neighbours",
     "get_kernel",
     "jittered_positions",
     "kernel_width",
+    "l1_errors",
     "matched_eta",
     "nearest_neighbour_distances",
     "neighbour_counts",
     "newton_update",
     "plot_density_sweep",
+    "plot_shock_tube",
     "random_positions",
     "read_results",
+    "run_shock_tube",
     "shepard_density",
     "smoothing_length",
     "sweep_eta",
