@@ -11,7 +11,8 @@ Prints two tables:
    forces, viscosity, conductivity and the leapfrog).
 
 The cost counted per step is the run's wall time over the number of force evaluations
-(steps + 1: the run evaluates the forces once before the first step).
+(steps + 1: the run evaluates the forces once before the first step). The CPU time of the
+process is printed next to it: on a shared machine it is far less noisy than the wall time.
 
 Usage: ``python benchmarks/bench_hydro.py [--max-exponent 6] [--repeats 5]``.
 """
@@ -31,29 +32,31 @@ from sph_lib.hydro import run_shock_tube, shock_tube_particles
 SOD = ((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
 
 
-def _median_time(function, repeats: int) -> tuple[float, object]:
-    times, result = [], None
+def _median_time(function, repeats: int) -> tuple[float, float, object]:
+    """Median wall time, median CPU time of this process, and the last result."""
+    walls, cpus, result = [], [], None
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), result
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - start_cpu)
+    return statistics.median(walls), statistics.median(cpus), result
 
 
 def default_run(repeats: int) -> None:
-    seconds, run = _median_time(lambda: run_shock_tube(*SOD), repeats)
+    seconds, cpu, run = _median_time(lambda: run_shock_tube(*SOD), repeats)
     per = seconds / ((run.steps + 1) * run.x.size) * 1e6
     print(f"Default Sod run (n_left = 400, {run.x.size} particles, t = 0.2), median of {repeats}:")
-    print(f"{'seconds':>9} {'steps':>6} {'us/particle-step':>17} {'energy error':>13}")
-    print(f"{seconds:>9.3f} {run.steps:>6d} {per:>17.2f} {run.energy_error:>13.1e}")
+    print(f"{'wall s':>9} {'CPU s':>7} {'steps':>6} {'us/particle-step':>17} {'energy error':>13}")
+    print(f"{seconds:>9.3f} {cpu:>7.3f} {run.steps:>6d} {per:>17.2f} {run.energy_error:>13.1e}")
 
 
 def scaling(max_exponent: int, repeats: int) -> None:
     print()
     print("Cost per particle-step against N (a few steps each; median of repeats):")
     header = (
-        f"{'N':>9} {'steps':>6} {'seconds':>9} {'us/particle-step':>17} {'ratio to 1e3':>13} "
-        f"{'density() s':>12} {'step/density':>13}"
+        f"{'N':>9} {'steps':>6} {'wall s':>9} {'us/particle-step':>17} {'CPU us/p-s':>11} "
+        f"{'ratio to 1e3':>13} {'density() s':>12} {'step/density':>13}"
     )
     print(header)
     reference = None
@@ -63,14 +66,17 @@ def scaling(max_exponent: int, repeats: int) -> None:
         dx = 0.5 / n_left
         t_end = 4 * 0.3 * 1.2 * dx / math.sqrt(1.4)  # about four Courant steps
         count = repeats if exponent < 6 else max(1, repeats // 2)
-        seconds, run = _median_time(lambda n=n_left, t=t_end: run_shock_tube(*SOD, n, t), count)
+        seconds, cpu, run = _median_time(
+            lambda n=n_left, t=t_end: run_shock_tube(*SOD, n, t), count
+        )
         per = seconds / ((run.steps + 1) * run.x.size) * 1e6
+        per_cpu = cpu / ((run.steps + 1) * run.x.size) * 1e6
         reference = reference or per
         x, _, _, _ = shock_tube_particles(*SOD, n_left)
         h = 1.2 * np.where(x < 0, dx, 8 * dx)
-        density_seconds, _ = _median_time(lambda x=x, h=h: sph.density(x, h), count)
+        density_seconds, _, _ = _median_time(lambda x=x, h=h: sph.density(x, h), count)
         print(
-            f"{run.x.size:>9d} {run.steps:>6d} {seconds:>9.3f} {per:>17.2f} "
+            f"{run.x.size:>9d} {run.steps:>6d} {seconds:>9.3f} {per:>17.2f} {per_cpu:>11.2f} "
             f"{per / reference:>13.2f} {density_seconds:>12.4f} "
             f"{seconds / (run.steps + 1) / density_seconds:>13.1f}"
         )
