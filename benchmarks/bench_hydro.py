@@ -56,10 +56,10 @@ def scaling(max_exponent: int, repeats: int) -> None:
     print("Cost per particle-step against N (a few steps each; median of repeats):")
     header = (
         f"{'N':>9} {'steps':>6} {'wall s':>9} {'us/particle-step':>17} {'CPU us/p-s':>11} "
-        f"{'ratio to 1e3':>13} {'density() s':>12} {'step/density':>13}"
+        f"{'ratio to 1e3':>13} {'CPU ratio':>10} {'density() s':>12} {'step/density':>13}"
     )
     print(header)
-    reference = None
+    reference = reference_cpu = None
     for exponent in range(3, max_exponent + 1):
         n_total = 10**exponent
         n_left = round(n_total * 8 / 9)
@@ -72,12 +72,13 @@ def scaling(max_exponent: int, repeats: int) -> None:
         per = seconds / ((run.steps + 1) * run.x.size) * 1e6
         per_cpu = cpu / ((run.steps + 1) * run.x.size) * 1e6
         reference = reference or per
+        reference_cpu = reference_cpu or per_cpu
         x, _, _, _ = shock_tube_particles(*SOD, n_left)
         h = 1.2 * np.where(x < 0, dx, 8 * dx)
         density_seconds, _, _ = _median_time(lambda x=x, h=h: sph.density(x, h), count)
         print(
             f"{run.x.size:>9d} {run.steps:>6d} {seconds:>9.3f} {per:>17.2f} {per_cpu:>11.2f} "
-            f"{per / reference:>13.2f} {density_seconds:>12.4f} "
+            f"{per / reference:>13.2f} {per_cpu / reference_cpu:>10.2f} {density_seconds:>12.4f} "
             f"{seconds / (run.steps + 1) / density_seconds:>13.1f}"
         )
 
