@@ -93,12 +93,22 @@ _FORCE_FACTOR = 0.25  # the force time step 0.25 sqrt(h / |a|), as in Phantom
 class ShockTubeParticles:
     """One snapshot of the particles, sorted by position.
 
-    Attributes
+    Parameters
     ----------
     t : float
         Time.
-    x, rho, v, p, u, h : numpy.ndarray
-        Position, density, velocity, pressure, specific thermal energy, smoothing length.
+    x : numpy.ndarray
+        Positions, ascending.
+    rho : numpy.ndarray
+        Densities.
+    v : numpy.ndarray
+        Velocities.
+    p : numpy.ndarray
+        Pressures.
+    u : numpy.ndarray
+        Specific thermal energies.
+    h : numpy.ndarray
+        Smoothing lengths.
     m : float
         The mass of every particle.
     """
@@ -117,23 +127,27 @@ class ShockTubeParticles:
 class ShockTubeRun:
     """Result of :func:`run_shock_tube`.
 
-    Attributes
+    Parameters
     ----------
     final : ShockTubeParticles
         The particles at ``t_end`` (also as ``run.x``, ``run.rho``, ``run.v``, ``run.p``,
         ``run.u``, ``run.h``).
     times : numpy.ndarray
-        t after each step, starting with 0.
-    energy, momentum : numpy.ndarray
-        Total energy :math:`\\sum m (v^2/2 + u)` and momentum :math:`\\sum m v` at ``times``.
+        Time after each step, starting with 0.
+    energy : numpy.ndarray
+        Total energy :math:`\\sum m (v^2/2 + u)` at ``times``.
+    momentum : numpy.ndarray
+        Total momentum :math:`\\sum m v` at ``times``.
     snapshots : list of ShockTubeParticles
         The states at the requested times.
-    left, right : tuple of float
-        The initial (rho, v, p) states.
+    left : tuple of float
+        The initial (rho, v, p) left of x = 0.
+    right : tuple of float
+        The initial (rho, v, p) right of x = 0.
     gamma : float
         Ratio of specific heats.
     settings : dict
-        kernel, eta, alpha, beta, alpha_u, courant, n_left, n_right.
+        The kernel, eta, alpha, beta, alpha_u, courant, n_left and n_right used.
     """
 
     final: ShockTubeParticles
@@ -183,7 +197,29 @@ class ShockTubeRun:
 
 @dataclass(frozen=True)
 class SPHState:
-    """Everything :func:`sph_derivatives` computes for one configuration (sorted particles)."""
+    """Everything :func:`sph_derivatives` computes for one configuration (sorted particles).
+
+    Parameters
+    ----------
+    rho : numpy.ndarray
+        Summation densities.
+    h : numpy.ndarray
+        Smoothing lengths, h = eta m / rho.
+    omega : numpy.ndarray
+        Grad-h terms Omega.
+    p : numpy.ndarray
+        Pressures (gamma - 1) rho u.
+    c : numpy.ndarray
+        Sound speeds.
+    dvdt : numpy.ndarray
+        Accelerations.
+    dudt : numpy.ndarray
+        Rates of change of the thermal energy.
+    dt : float
+        The time step allowed (Courant and force limits).
+    pairs : int
+        Number of pairs (ghost pairs included).
+    """
 
     rho: np.ndarray
     h: np.ndarray
@@ -392,13 +428,25 @@ def sph_derivatives(
         The particle mass.
     h_guess : numpy.ndarray
         Starting smoothing lengths (the previous step's).
-    gamma, kernel, eta, alpha, beta, alpha_u, courant
-        As in :func:`run_shock_tube`.
+    gamma : float, default 1.4
+        Ratio of specific heats.
+    kernel : Kernel or str, default "M4"
+        Smoothing kernel.
+    eta : float, default 1.2
+        The parameter of h = eta m / rho.
+    alpha : float, default 1.0
+        Viscosity parameter alpha (0: off).
+    beta : float, default 2.0
+        Viscosity parameter beta.
+    alpha_u : float, default 1.0
+        Conductivity parameter (0: off).
+    courant : float, default 0.3
+        Courant factor of the time step.
 
     Returns
     -------
     SPHState
-        rho, h, omega, p, c, dv/dt, du/dt, the time step and the number of pairs.
+        The densities, h, Omega, pressures, sound speeds, dv/dt, du/dt and the time step.
     """
     kernel = get_kernel(kernel)
     sigma, support = kernel.normalisation(1), kernel.support
@@ -526,8 +574,10 @@ def run_shock_tube(
 
     Parameters
     ----------
-    left, right : tuple of float, default Sod (1, 0, 1) and (0.125, 0, 0.1)
-        (rho, v, p) left and right of x = 0; rho > 0, p > 0.
+    left : tuple of float, default Sod's (1, 0, 1)
+        The (rho, v, p) left of x = 0; rho > 0, p > 0.
+    right : tuple of float, default Sod's (0.125, 0, 0.1)
+        The (rho, v, p) right of x = 0.
     n_left : int, default 400
         Particles in the left half (the right half gets round(n_left rho_R / rho_L)).
     t_end : float, default 0.2
@@ -537,9 +587,11 @@ def run_shock_tube(
     kernel : Kernel or str, default "M4"
         Smoothing kernel.
     eta : float, default 1.2
-        h = eta m / rho.
-    alpha, beta : float, default 1 and 2
-        Artificial viscosity; alpha = beta = 0 switches it off.
+        The parameter of h = eta m / rho.
+    alpha : float, default 1.0
+        Artificial viscosity, the sound-speed term; alpha = beta = 0 switches it off.
+    beta : float, default 2.0
+        Artificial viscosity, the approach-speed term.
     alpha_u : float, default 1
         Artificial conductivity; 0 switches it off.
     snapshots : sequence of float, optional

@@ -163,19 +163,29 @@ def star_state(
 class RiemannSolution:
     """The exact solution at positions x and time t (see :func:`exact_riemann`).
 
-    Attributes
+    Parameters
     ----------
     x : numpy.ndarray
         The positions asked for.
     t : float
         The time.
-    rho, u, p : numpy.ndarray
-        Density, velocity and pressure at x.
-    p_star, u_star : float
-        Pressure and velocity between the two waves.
-    rho_star_left, rho_star_right : float
-        Density left and right of the contact.
-    left_wave, right_wave : str
+    rho : numpy.ndarray
+        Density at x.
+    u : numpy.ndarray
+        Velocity at x.
+    p : numpy.ndarray
+        Pressure at x.
+    p_star : float
+        Pressure between the two waves.
+    u_star : float
+        Velocity between the two waves (the contact's speed).
+    rho_star_left : float
+        Density left of the contact.
+    rho_star_right : float
+        Density right of the contact.
+    left_wave : str
+        ``"shock"`` or ``"rarefaction"``.
+    right_wave : str
         ``"shock"`` or ``"rarefaction"``.
     speeds : dict of str to float
         Wave speeds: ``left_head``, ``left_tail`` (equal for a shock), ``contact``,
@@ -249,7 +259,7 @@ def exact_riemann(
     Returns
     -------
     RiemannSolution
-        rho, u, p at x, the star state and the wave speeds.
+        The density, velocity and pressure at x, the star state and the wave speeds.
 
     Raises
     ------

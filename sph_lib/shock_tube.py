@@ -49,7 +49,13 @@ def _number(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """Return the argument parser of ``sph-shock-tube``."""
+    """Return the argument parser of ``sph-shock-tube``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser (one-line errors, exit status 2).
+    """
     parser = _Parser(
         prog=PROG,
         description="SPH Sod shock tube against the exact Riemann solution (lesson 10).",
@@ -96,7 +102,18 @@ def write_shock_tube(path: str | Path, run: ShockTubeRun) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status (0 on success, 2 on bad input)."""
+    """Run the command line; return the exit status (0 on success, 2 on bad input).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name; ``sys.argv[1:]`` when omitted.
+
+    Returns
+    -------
+    int
+        0 when the files were written, 2 on bad input.
+    """
     args = build_parser().parse_args(argv)
     try:
         run = run_shock_tube(SOD_LEFT, SOD_RIGHT, n_left=args.n_left, t_end=args.t_end)
