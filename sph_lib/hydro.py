@@ -725,6 +725,10 @@ def l1_errors(
 ) -> dict[str, float]:
     """L1 errors against the exact solution: the mean over particles in ``window`` of |SPH - exact|.
 
+    The exact solution knows no walls: the comparison is fair while no wave from a wall has
+    reached the window (for Sod to t = 0.2 none has; a left state moving away from the left
+    wall starts a rarefaction there at t = 0).
+
     Parameters
     ----------
     run : ShockTubeRun
