@@ -1,6 +1,7 @@
 """The exercise checks: right answers pass, wrong ones get one plain sentence saying why."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -14,12 +15,29 @@ def right_kernel(r, h):
     return float(sph.cubic_spline(r, h))
 
 
+def right_normalisation(shape, support, dim):
+    q = np.linspace(0.0, support, 100_001)
+    measure = {1: 2.0 * np.ones_like(q), 2: 2 * np.pi * q, 3: 4 * np.pi * q**2}[dim]
+    return 1.0 / np.trapezoid(shape(q) * measure, q)
+
+
+def no_abs_kernel(r, h):
+    s = r / h  # the slip: s = r / h, not |r| / h
+    w = 1 - 1.5 * s**2 + 0.75 * s**3 if s <= 1 else 0.25 * (2 - s) ** 3 if s <= 2 else 0.0
+    return 2 / (3 * h) * w
+
+
+def loop_neighbours(x, x0, h):
+    """Exercise 1 of lesson 03, with the round-off tolerance of step 4."""
+    return [j for j in range(len(x)) if abs(x[j] - x0) <= 2 * h * (1 + 1e-12)]
+
+
 RIGHT = {
     checks.check_positions: sph.uniform_positions,
     checks.check_smoothing_length: sph.smoothing_length,
     checks.check_kernel: right_kernel,
-    checks.check_normalisation: sph.M4.normalisation,
-    checks.check_neighbours: sph.find_neighbours,
+    checks.check_normalisation: right_normalisation,
+    checks.check_neighbours: loop_neighbours,
     checks.check_lattice_count: lambda eta: 2 * math.floor(2 * eta) + 1,
     checks.check_density: sph.density,
     checks.check_density_field: lambda x, h, at: sph.density(x, h, at=at),
@@ -69,7 +87,25 @@ def test_failure_renders_as_one_line_in_ipython():
         ),
         (lambda r, h: float(sph.M4.shape(np.abs(r) / h)), r"w\(q\) without the normalisation"),
         (lambda r, h: float(sph.cubic_spline(r, h)) if r >= 0 else 0.0, r"W must depend on \|r\|"),
-        (lambda r, h: 2 / (3 * h) * max(0.0, 1 - abs(r) / h), r"expected"),
+        (lambda r, h: 2 / (3 * h) * max(0.0, 1 - abs(r) / h), r"in the piece for q <= 1"),
+        (
+            lambda r, h: 2 / 3 * float(sph.M4.shape(np.abs(r) / h)),
+            r"returned 0.66666667; expected 6.6666667: the 1/h is missing",
+        ),
+        (
+            lambda r, h: 2 // (3 * h) * float(sph.M4.shape(np.abs(r) / h)),
+            r"returned 6; expected 6.6666667: 2//\(3\*h\) is floor division",
+        ),
+        (
+            lambda r, h: 2 / 3 * h * float(sph.M4.shape(np.abs(r) / h)),
+            r"2/3\*h is \(2/3\) h, not 2/\(3h\)",
+        ),
+        (
+            no_abs_kernel,
+            r"\(-0.025, 0.1\) returned .*W must depend on \|r\|",
+        ),
+        (lambda r, h: np.float32(sph.cubic_spline(r, h)), r"returned float32 values"),
+        (lambda r, h: [right_kernel(r, h)] * 2, r"returned 2 values; expected one number"),
     ],
 )
 def test_kernel_mistakes_are_named(wrong, message):
@@ -88,6 +124,36 @@ def test_one_sided_nearest_neighbour_is_explained():
 
     with pytest.raises(CheckFailed, match="nearest neighbour on either side"):
         checks.check_smoothing_length(right_gap_only)
+
+
+def test_neighbour_round_off_at_exactly_2h():
+    def with_operator(compare):
+        def my_neighbours(x, x0, h):
+            return [j for j in range(len(x)) if compare(abs(x[j] - x0), 2 * h)]
+
+        return my_neighbours
+
+    # random positions never put a particle at 2h: only the lattices catch these two
+    with pytest.raises(CheckFailed, match=r"lattice neighbour at exactly 2h .*a strict < drops"):
+        checks.check_neighbours(with_operator(lambda d, reach: d < reach))
+    with pytest.raises(CheckFailed, match=r"at 2h up to round-off .*a plain <= drops it by chance"):
+        checks.check_neighbours(with_operator(lambda d, reach: d <= reach))
+    checks.check_neighbours(with_operator(lambda d, reach: d <= reach * (1 + 1e-9)))
+
+
+def test_neighbours_must_be_ascending_and_each_once(capsys):
+    def found(x, x0, h):
+        return sph.find_neighbours(x, x0, h).tolist()
+
+    with pytest.raises(CheckFailed, match=r"returned a set, which has no order"):
+        checks.check_neighbours(lambda x, x0, h: set(found(x, x0, h)))
+    with pytest.raises(CheckFailed, match=r"not in ascending order \(\d+ before \d+\)"):
+        checks.check_neighbours(lambda x, x0, h: found(x, x0, h)[::-1])
+    with pytest.raises(CheckFailed, match=r"lists particle \d+ more than once"):
+        checks.check_neighbours(lambda x, x0, h: found(x, x0, h) * 2)
+    checks.check_neighbours(sph.find_neighbours)  # a numpy array is as good as a list
+    checks.check_neighbours(lambda x, x0, h: tuple(found(x, x0, h)))
+    assert capsys.readouterr().out.count("Correct: ") == 2
 
 
 def test_neighbour_mistakes():
@@ -160,7 +226,7 @@ def test_checks_beyond_the_exercise(capsys):
 
     with pytest.raises(CheckFailed, match=r"returned \d+ ghost\(s\); expected \d+: one for each"):
         checks.check_mirror_ghosts(lambda x, reach: -x[x < reach])
-    with pytest.raises(CheckFailed, match=r"my_plain\(<50 positions>, .*\): at x = 0.01 got"):
+    with pytest.raises(CheckFailed, match=r"my_plain\(<50 positions>, .*\): at x = 0.03 got"):
 
         def my_plain(x, h):
             return sph.density(x, h)
@@ -205,3 +271,65 @@ def test_a_non_number_answer_gets_a_sentence_not_a_traceback(answer):
             return answer
 
         checks.check_edge_ratio(my_ratio)
+
+
+def test_a_failed_comparison_reports_the_largest_difference_with_digits_that_differ():
+    def my_m6(q):  # the last term left untruncated: wrong only beyond q = 1
+        plus = lambda t: np.maximum(t, 0.0)  # noqa: E731
+        return plus(3 - q) ** 5 - 6 * plus(2 - q) ** 5 + 15 * (1 - q) ** 5
+
+    with pytest.raises(
+        CheckFailed,
+        match=r"at q = 4 got -3645; expected 0, off by -3.64e\+03 \(the largest difference; "
+        r"\d+ of 701 value\(s\) are outside the tolerance, 1e-09 relative\)$",
+    ):
+        checks.check_kernel_shape(my_m6, "M6")
+
+    def nearly(x, h, m):  # 3e-9 relative off: 8 digits would print got and expected alike
+        return sph.density(x, h, m) * (1 + 3e-9)
+
+    with pytest.raises(CheckFailed) as failure:
+        checks.check_density(nearly)
+    got, expected = re.search(r"is (\S+); expected (\S+),", str(failure.value)).groups()
+    assert got != expected and math.isclose(float(got), float(expected), rel_tol=1e-8)
+    assert "off by +1.5e-07" in str(failure.value)
+
+
+def test_single_precision_is_named():
+    with pytest.raises(CheckFailed, match=r"returned float32 values, which carry only about 6"):
+        checks.check_density(lambda x, h, m: sph.density(x, h, m).astype(np.float32))
+    with pytest.raises(CheckFailed, match=r"is a float32 used somewhere\?"):
+        checks.check_density(
+            lambda x, h, m: [float(v) for v in sph.density(x, h, m).astype(np.float32)]
+        )
+    with pytest.raises(CheckFailed, match=r"returned float32 values"):
+        checks.check_density_field(
+            lambda x, h, at: np.asarray(sph.density(x, h, at=at), dtype=np.float32)
+        )
+
+
+def test_lists_are_accepted_where_the_text_says_numpy_array(capsys):
+    checks.check_positions(lambda n: [(i + 0.5) / n for i in range(n)])
+    checks.check_density(lambda x, h, m: list(sph.density(x, h, m)))
+    checks.check_density_field(lambda x, h, at: list(sph.density(x, h, at=at)))
+    assert capsys.readouterr().out.count("Correct: ") == 3
+
+
+def test_typed_in_normalisation_constants_are_caught():
+    def typed(shape, support, dim):
+        return {1: 2 / 3, 2: 10 / (7 * math.pi), 3: 1 / math.pi}[dim]
+
+    with pytest.raises(CheckFailed, match=r"typed\(M6.shape, 3, 1\) .*that is M4's constant"):
+        checks.check_normalisation(typed)
+
+    def not_inverted(shape, support, dim):
+        return 1 / right_normalisation(shape, support, dim)
+
+    with pytest.raises(CheckFailed, match=r"that is the integral itself; sigma is one over it"):
+        checks.check_normalisation(not_inverted)
+
+    def fixed_range(shape, support, dim):  # integrates to q = 2 whatever the support
+        return right_normalisation(shape, 2.0, dim)
+
+    with pytest.raises(CheckFailed, match=r"fixed_range\(M6.shape, 3, 1\) returned"):
+        checks.check_normalisation(fixed_range)

@@ -73,10 +73,59 @@ def _short(value: Any) -> str:
 
 
 def _as_float_array(function: Callable[..., Any], result: Any, call: str) -> np.ndarray:
+    """The student's result as a float64 array; lists and tuples are accepted as they are.
+
+    A result in a low-precision float type (float16, float32) is refused with a sentence that
+    says so: it carries about 7 digits, far fewer than the checks' tolerances.
+    """
+    dtype = getattr(result, "dtype", None)
+    if dtype is None and isinstance(result, list | tuple) and result:
+        dtype = getattr(result[0], "dtype", None)
+    if dtype is not None and np.issubdtype(dtype, np.floating) and np.finfo(dtype).bits < 64:
+        raise CheckFailed(
+            f"{call} returned {np.dtype(dtype).name} values, which carry only about "
+            f"{np.finfo(dtype).precision} digits, too few for this check: compute in float64, "
+            "numpy's default (drop the dtype=np.float32 or the .astype)"
+        )
     try:
         return np.asarray(result, dtype=float)
     except (TypeError, ValueError):
         raise CheckFailed(f"{call} returned {result!r}, which is not an array of numbers") from None
+
+
+def _distinct(got: float, expected: float) -> tuple[str, str]:
+    """Format two different numbers with just enough digits (8 to 17) that they read apart."""
+    for digits in range(8, 18):
+        shown = f"{got:.{digits}g}", f"{expected:.{digits}g}"
+        if shown[0] != shown[1]:
+            return shown
+    return repr(float(got)), repr(float(expected))
+
+
+def _worst(
+    got: np.ndarray, expected: np.ndarray, rtol: float, atol: float
+) -> tuple[int, int, str] | None:
+    """The worst mismatch: its index, how many elements are off, and a hint ('' or a clause).
+
+    ``None`` when every element is within ``atol + rtol |expected|`` of ``expected``. Among the
+    elements outside, the worst is the one with the largest difference (a NaN or an infinity
+    first). When every difference is of the size float32 round-off leaves (relative 1e-8 to
+    1e-5), the hint says so.
+    """
+    error = np.abs(got - expected)
+    bad = ~(error <= atol + rtol * np.abs(expected))
+    if not bad.any():
+        return None
+    k = int(np.argmax(np.where(bad, np.nan_to_num(error, nan=np.inf), -1.0)))
+    hint = ""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = np.max(np.where(bad, error / np.abs(expected), 0.0))
+    if 1e-8 < relative < 1e-5:
+        hint = (
+            f"; every difference is below {relative:.1g} relative, the size single-precision "
+            "(float32) round-off leaves: is a float32 used somewhere?"
+        )
+    return k, int(np.count_nonzero(bad)), hint
 
 
 def _compare(
@@ -88,14 +137,21 @@ def _compare(
     rtol: float = 1e-9,
     atol: float = 1e-12,
 ) -> None:
-    """Raise CheckFailed at the first element of ``got`` that differs from ``expected``."""
+    """Raise CheckFailed at the worst element of ``got`` that differs from ``expected``.
+
+    The message gives that element's place, both values with enough digits to tell them apart,
+    the difference, and how many elements are off in all.
+    """
     if got.shape != expected.shape:
         raise CheckFailed(f"{call} returned {got.size} values; expected {expected.size}")
-    bad = np.flatnonzero(~np.isclose(got, expected, rtol=rtol, atol=atol))
-    if bad.size:
-        k = int(bad[0])
+    worst = _worst(got, expected, rtol, atol)
+    if worst is not None:
+        k, count, hint = worst
+        shown, wanted = _distinct(float(got[k]), float(expected[k]))
         raise CheckFailed(
-            f"{call}: at {label} = {at[k]:.6g} got {got[k]:.8g}; expected {expected[k]:.8g}"
+            f"{call}: at {label} = {at[k]:.6g} got {shown}; expected {wanted}, off by "
+            f"{got[k] - expected[k]:+.3g} (the largest difference; {count} of {got.size} "
+            f"value(s) are outside the tolerance, {rtol:g} relative){hint}"
         )
 
 
@@ -189,8 +245,37 @@ def check_smoothing_length(my_smoothing_length: Callable[[Any, float], Any]) -> 
     _passed(f"h matches eta * MEAN[MIN r_ij] on {len(cases)} particle sets, sorted and unsorted.")
 
 
+def _kernel_slip(value: float, r: float, h: float, my_kernel: Callable[..., Any]) -> str:
+    """Name the common slip that turns the 1D M4 kernel into ``value`` at (r, h), if one does."""
+    q = abs(r) / h
+    w = float(M4.shape(np.array(q)))
+    expected = float(M4(r, h))
+    slips = (
+        ((2 / 3) * w, "the 1/h is missing: W = 2/(3h) w(q), not (2/3) w(q)"),
+        ((2 // (3 * h)) * w, "2//(3*h) is floor division (it rounds down); write 2 / (3 * h)"),
+        ((2 / 3) * h * w, "2/3*h is (2/3) h, not 2/(3h): put 3 * h in brackets"),
+        (
+            w / (math.pi * h**3),
+            "that is the exercise's prefactor 1/(pi h^3), the 3D constant; in 1D it is 2/(3h)",
+        ),
+        (w, "that is w(q) without the normalisation 2/(3h)"),
+    )
+    for wrong, reason in slips:
+        if not math.isclose(wrong, expected, rel_tol=1e-9, abs_tol=1e-12) and math.isclose(
+            value, wrong, rel_tol=1e-6, abs_tol=1e-12
+        ):
+            return reason
+    if r < 0 and math.isclose(float(_call(my_kernel, -r, h)), expected, rel_tol=1e-9):
+        return "W must depend on |r|: use s = |r_ij| / h (abs), or negative r gets the wrong piece"
+    piece = "q <= 1" if q <= 1 else "1 <= q <= 2" if q <= 2 else "q > 2"
+    return f"q = |r|/h = {q:g} is in the piece for {piece} of equation (3): check that piece"
+
+
 def check_kernel(my_kernel: Callable[[float, float], Any]) -> None:
     """Check ``my_kernel(r, h)``: the 1D M4 kernel W(r, h) of equations (2) and (3).
+
+    Tolerance 1e-9 relative (1e-12 absolute). The common slips are named: no 1/h, ``2//(3*h)``,
+    ``2/3*h``, the exercise's 3D prefactor 1/(pi h^3), no normalisation, no ``abs``.
 
     Parameters
     ----------
@@ -211,60 +296,92 @@ def check_kernel(my_kernel: Callable[[float, float], Any]) -> None:
                 got = _as_float_array(my_kernel, _call(my_kernel, r, h), call)
                 expected = float(M4(r, h))
                 checked += 1
-                if got.size == 1 and math.isclose(
-                    float(got), expected, rel_tol=1e-9, abs_tol=1e-12
-                ):
-                    continue
-                value = float(got) if got.size == 1 else float("nan")
-                shape = float(M4.shape(np.array(q)))
-                if expected and math.isclose(
-                    value, expected * 3 / (2 * math.pi * h**2), rel_tol=1e-6
-                ):
-                    reason = (
-                        "that is the exercise's prefactor 1/(pi h^3), the 3D constant; "
-                        "in 1D it is 2/(3h)"
+                if got.size != 1:
+                    raise CheckFailed(
+                        f"{call} returned {got.size} values; expected one number, W(r, h)"
                     )
-                elif shape and math.isclose(value, shape, rel_tol=1e-9):
-                    reason = "that is w(q) without the normalisation 2/(3h)"
-                elif sign < 0 and math.isclose(
-                    float(_call(my_kernel, -r, h)), expected, rel_tol=1e-9
-                ):
-                    reason = "W must depend on |r|: use s = |r_ij| / h"
-                else:
-                    piece = "q <= 1" if q <= 1 else "1 <= q <= 2" if q <= 2 else "q > 2"
-                    reason = f"q = |r|/h = {q:g} is in the piece for {piece} of equation (3)"
-                raise CheckFailed(f"{call} returned {value:.8g}; expected {expected:.8g}: {reason}")
+                value = float(got)
+                if math.isclose(value, expected, rel_tol=1e-9, abs_tol=1e-12):
+                    continue
+                shown, wanted = _distinct(value, expected)
+                reason = _kernel_slip(value, r, h, my_kernel)
+                raise CheckFailed(f"{call} returned {shown}; expected {wanted}: {reason}")
     _passed(f"your kernel matches the 1D M4 W(r, h) at {checked} separations, h from 0.1 to 3.")
 
 
-def check_normalisation(my_normalisation: Callable[[int], Any]) -> None:
-    """Check ``my_normalisation(dim)``: the constant sigma_d for d = 1, 2, 3.
+def _trial_shape(q: np.ndarray) -> np.ndarray:
+    """A made-up kernel shape, (1 - q/1.7)^2 for q < 1.7: no table lists its constants."""
+    return np.where(q < 1.7, (1 - np.asarray(q) / 1.7) ** 2, 0.0)
+
+
+_TRIAL_SIGMA = {1: 3 / (2 * 1.7), 2: 6 / (math.pi * 1.7**2), 3: 15 / (2 * math.pi * 1.7**3)}
+
+
+def check_normalisation(my_normalisation: Callable[[Callable[..., Any], float, int], Any]) -> None:
+    """Check ``my_normalisation(shape, support, dim)``: sigma_d = 1 / integral of w over d dims.
+
+    It is called with M4's shape (sigma = 2/3, 10/(7 pi), 1/pi), M6's, and a made-up shape
+    (1 - q/1.7)^2 whose constants are known exactly but listed nowhere, so typed-in constants
+    do not pass. Tolerance 1e-6 relative.
 
     Parameters
     ----------
     my_normalisation : callable
-        The student's function of the dimension.
+        The student's function of a shape w(q) (numpy array in, array out), its support R
+        (w = 0 for q > R) and the dimension (1, 2 or 3).
 
     Raises
     ------
     CheckFailed
         If a constant is off by more than 1e-6 relative.
     """
-    for dim, text in M4.normalisation_text.items():
-        call = f"{my_normalisation.__name__}({dim})"
-        got = _call(my_normalisation, dim)
-        expected = M4.normalisation(dim)
+    from ..kernels import M6
+
+    cases = [("M4.shape", M4.shape, M4.support, d, M4.normalisation(d)) for d in (1, 2, 3)]
+    cases += [("M6.shape", M6.shape, M6.support, d, M6.normalisation(d)) for d in (1, 3)]
+    cases += [("trial_shape", _trial_shape, 1.7, d, _TRIAL_SIGMA[d]) for d in (1, 2, 3)]
+    for name, shape, support, dim, expected in cases:
+        call = f"{my_normalisation.__name__}({name}, {support:g}, {dim})"
+        got = _call(my_normalisation, shape, support, dim)
         if not _matches(got, expected, rel_tol=1e-6):
+            hint = ""
+            typed = [M4.normalisation(d) for d in (1, 2, 3)]
+            if name != "M4.shape" and any(_matches(got, t, rel_tol=1e-6) for t in typed):
+                hint = (
+                    ": that is M4's constant; integrate the shape you are given (the check "
+                    "also passes shapes whose constants no table lists)"
+                )
+            elif _matches(got, 1 / expected, rel_tol=1e-6):
+                hint = ": that is the integral itself; sigma is one over it"
             raise CheckFailed(
-                f"{call} returned {got!r}; expected sigma_{dim} = {text} = {expected:.8g}"
+                f"{call} returned {got!r}; expected sigma_{dim} = {expected:.8g}{hint}"
             )
-    _passed("sigma_1 = 2/3, sigma_2 = 10/(7 pi) and sigma_3 = 1/pi, to 1e-6.")
+    _passed(
+        f"your sigma_d is right for M4 (2/3, 10/(7 pi), 1/pi), M6 and a made-up shape, "
+        f"{len(cases)} cases, to 1e-6."
+    )
+
+
+def _lattice_cases() -> list[tuple[np.ndarray, float, int]]:
+    """Lattices at integer eta where a neighbour sits at exactly 2h (positions, h, centre).
+
+    With n = 64 the computed distance equals the computed 2h exactly (only a strict ``<`` drops
+    it); for the others round-off puts it a hair beyond 2h (a plain ``<=`` drops it too).
+    """
+    cases = []
+    for n, eta in ((64, 1.0), (64, 2.0), (20, 1.0), (50, 2.0), (100, 3.0)):
+        x = uniform_positions(n)
+        cases += [(x, smoothing_length(x, eta), i) for i in (n // 2, n // 3)]
+    return cases
 
 
 def check_neighbours(my_neighbours: Callable[[Any, float, float], Any]) -> None:
-    """Check ``my_neighbours(x, x0, h)``: the indices j with |x_j - x0| <= 2h.
+    """Check ``my_neighbours(x, x0, h)``: the indices j with |x_j - x0| <= 2h, ascending.
 
-    A particle within 1e-9 h of the boundary 2h may be counted either way (round-off).
+    Random positions first: there a particle within 1e-9 h of the boundary 2h may be counted
+    either way. Then lattices at integer eta, where a neighbour sits at exactly 2h in exact
+    arithmetic: it must be counted (lesson 03, step 4), whatever the round-off. The answer must
+    be a list (or array) of indices in ascending order, each once.
 
     Parameters
     ----------
@@ -274,39 +391,75 @@ def check_neighbours(my_neighbours: Callable[[Any, float, float], Any]) -> None:
     Raises
     ------
     CheckFailed
-        Naming the first particle that is missing or wrongly included.
+        Naming the first particle that is missing or wrongly included, or the order.
     """
     rng = np.random.default_rng(7)
-    trials = 0
+    trials: list[tuple[np.ndarray, float, float, bool]] = []
     for _ in range(15):
         x = _random_positions(rng, int(rng.integers(5, 80)))
         h = smoothing_length(x, float(rng.uniform(0.8, 3.0)))
-        for x0 in (*x[rng.integers(0, x.size, 3)], float(rng.random())):
-            trials += 1
-            call = f"{my_neighbours.__name__}(<{x.size} positions>, {x0:.6g}, {h:.6g})"
-            result = _call(my_neighbours, x.copy(), float(x0), h)
-            try:
-                got = {int(j) for j in result}
-            except (TypeError, ValueError):
-                raise CheckFailed(f"{call} returned {result!r}, not a list of indices") from None
-            distance = np.abs(x - x0)
-            inside = set(np.flatnonzero(distance < 2 * h * (1 - 1e-9)).tolist())
-            either = set(np.flatnonzero(np.abs(distance - 2 * h) <= 2e-9 * h).tolist())
-            missing, extra = inside - got, got - inside - either
-            if missing:
-                j = min(missing)
+        trials += [
+            (x, h, float(x0), False) for x0 in (*x[rng.integers(0, x.size, 3)], rng.random())
+        ]
+    trials += [(x, h, float(x[i]), True) for x, h, i in _lattice_cases()]
+    for x, h, x0, lattice in trials:
+        call = f"{my_neighbours.__name__}(<{x.size} positions>, {x0:.6g}, {h:.6g})"
+        result = _call(my_neighbours, x.copy(), x0, h)
+        if isinstance(result, set | frozenset | dict):
+            raise CheckFailed(
+                f"{call} returned a {type(result).__name__}, which has no order: return a list "
+                "(or numpy array) of the indices in ascending order"
+            )
+        try:
+            listed = [int(j) for j in result]
+        except (TypeError, ValueError):
+            raise CheckFailed(f"{call} returned {result!r}, not a list of indices") from None
+        got = set(listed)
+        distance = np.abs(x - x0)
+        at_2h = np.abs(distance - 2 * h) <= 2e-9 * h
+        strictly_inside = distance < 2 * h * (1 - 1e-9)
+        inside = set(np.flatnonzero(strictly_inside | (at_2h & lattice)).tolist())
+        either = set() if lattice else set(np.flatnonzero(at_2h).tolist())
+        missing, extra = inside - got, got - inside - either
+        if missing:
+            j = min(missing)
+            if lattice and at_2h[j]:
+                how = (
+                    "a strict < drops it: the support is closed, |r| <= 2h"
+                    if distance[j] <= 2 * h
+                    else f"it lies at 2h up to round-off (|r| computes as "
+                    f"{float(distance[j])!r}, 2h as {float(2 * h)!r}), so a plain <= drops it by "
+                    "chance: allow a relative tolerance, about 1e-12 (up to 1e-9 passes), as in "
+                    "step 4"
+                )
                 raise CheckFailed(
-                    f"{call} misses particle {j} at |r| = {distance[j]:.6g} <= 2h = {2 * h:.6g}"
+                    f"{call} misses particle {j}, a lattice neighbour at exactly 2h "
+                    f"(integer eta): {how}"
                 )
-            if extra:
-                j = min(extra)
-                where = (
-                    f"at |r| = {distance[j]:.6g} > 2h = {2 * h:.6g}"
-                    if j < x.size
-                    else "(no such index)"
-                )
-                raise CheckFailed(f"{call} includes particle {j} {where}")
-    _passed(f"your search finds exactly the particles within 2h in {trials} searches.")
+            raise CheckFailed(
+                f"{call} misses particle {j} at |r| = {distance[j]:.6g} <= 2h = {2 * h:.6g}"
+            )
+        if extra:
+            j = min(extra)
+            where = (
+                f"at |r| = {distance[j]:.6g} > 2h = {2 * h:.6g}"
+                if 0 <= j < x.size
+                else "(no such index)"
+            )
+            raise CheckFailed(f"{call} includes particle {j} {where}")
+        if len(listed) != len(got):
+            twice = next(j for j in listed if listed.count(j) > 1)
+            raise CheckFailed(f"{call} lists particle {twice} more than once: each index once")
+        if listed != sorted(listed):
+            k = next(k for k in range(len(listed) - 1) if listed[k] > listed[k + 1])
+            raise CheckFailed(
+                f"{call} finds the right particles but not in ascending order ({listed[k]} "
+                f"before {listed[k + 1]}): return them sorted, as a loop over j = 0, 1, ... does"
+            )
+    _passed(
+        f"your search finds exactly the particles within 2h, in ascending order, in "
+        f"{len(trials)} searches (random positions, and lattices with a neighbour at exactly 2h)."
+    )
 
 
 def check_lattice_count(my_lattice_count: Callable[[float], Any]) -> None:
@@ -364,14 +517,19 @@ def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
             raise CheckFailed(
                 f"{call} returned {got.size} values; expected one per particle, {x.size}"
             )
-        bad = np.flatnonzero(~np.isclose(got, expected, rtol=1e-9, atol=0))
-        if bad.size:
-            i = int(bad[0])
+        worst = _worst(got, expected, rtol=1e-9, atol=0.0)
+        if worst is not None:
+            i, count, precision = worst
             self_term = m[i] * float(M4(0.0, h))
             hint = ""
             if math.isclose(got[i], expected[i] - self_term, rel_tol=1e-9):
                 hint = ": the j = i term is missing (a particle is its own neighbour)"
-            raise CheckFailed(f"{call}: rho[{i}] is {got[i]:.8g}; expected {expected[i]:.8g}{hint}")
+            shown, wanted = _distinct(float(got[i]), float(expected[i]))
+            raise CheckFailed(
+                f"{call}: rho[{i}] is {shown}; expected {wanted}, off by "
+                f"{got[i] - expected[i]:+.3g} (the largest difference; {count} of {x.size} are "
+                f"outside 1e-9 relative){hint or precision}"
+            )
     _passed(f"your density matches equation (1) on {len(cases)} particle sets with unequal masses.")
 
 
