@@ -51,7 +51,9 @@ def use_course_style() -> None:
     )
 
 
-def plot_density_sweep(sweep: DensitySweep, ax: Axes | None = None) -> Axes:
+def plot_density_sweep(
+    sweep: DensitySweep, ax: Axes | None = None, *, edge_zoom: float | None = None
+) -> Axes:
     """Draw the exercise's Figure 1: :math:`\\rho` against x for each eta, with :math:`\\rho = n`.
 
     Parameters
@@ -61,12 +63,23 @@ def plot_density_sweep(sweep: DensitySweep, ax: Axes | None = None) -> Axes:
         :func:`~sph_lib.read_results`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw on; a new figure is made when omitted.
+    edge_zoom : float, optional
+        When given, an inset zooms on the left edge, 0 <= x <= ``edge_zoom``, with every
+        particle marked (the edge zone is a few per cent of the box, too narrow to read in the
+        full view).
 
     Returns
     -------
     matplotlib.axes.Axes
-        The axes, with title, labelled axes and a legend.
+        The axes, with title, labelled axes and a legend (the inset, if any, in ``ax.child_axes``).
+
+    Raises
+    ------
+    ValueError
+        If ``edge_zoom`` is not in (0, 1].
     """
+    if edge_zoom is not None and not 0.0 < edge_zoom <= 1.0:
+        raise ValueError(f"edge_zoom must be in (0, 1], got {edge_zoom!r}")
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -103,4 +116,28 @@ def plot_density_sweep(sweep: DensitySweep, ax: Axes | None = None) -> Axes:
     ax.set_xlim(0.0, 1.0)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=10, loc="lower center", framealpha=0.9)
+    if edge_zoom is not None:
+        _edge_inset(ax, sweep, edge_zoom)
     return ax
+
+
+def _edge_inset(ax: Axes, sweep: DensitySweep, width: float) -> None:
+    """Add an inset to ``ax`` that shows 0 <= x <= width, each particle marked."""
+    inset = ax.inset_axes((0.30, 0.37, 0.40, 0.37))
+    shown = sweep.x <= width
+    inset.axhline(sweep.mass * sweep.n, color="0.35", lw=1.0, ls=(0, (6, 3)), zorder=1)
+    for k in range(len(sweep.etas)):
+        inset.plot(
+            sweep.x[shown],
+            sweep.rho[shown, k],
+            color=OKABE_ITO[k % len(OKABE_ITO)],
+            ls=LINE_STYLES[k % len(LINE_STYLES)],
+            marker=MARKERS[k % len(MARKERS)],
+            ms=4,
+            lw=1.4,
+        )
+    inset.set_xlim(0.0, width)
+    inset.set_title(f"left edge, 0 <= x <= {width:g}: every particle", fontsize=10)
+    inset.tick_params(labelsize=9)
+    inset.grid(alpha=0.3)
+    ax.indicate_inset_zoom(inset, edgecolor="0.3")
