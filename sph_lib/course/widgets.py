@@ -231,7 +231,8 @@ def particles_explorer(
     Sliders for n, eta and the picked particle. The figure shows the particles, the picked
     one's kernel :math:`W(|x - x_i|, h) / W(0, h)` and the band :math:`|x - x_i| \\leq 2h` of
     the exercise's neighbour search; with ``show_neighbours`` the neighbours are highlighted
-    with their kernel weights and counted (:math:`2\\lfloor 2\\eta\\rfloor + 1` inside a lattice).
+    with their kernel weights and counted, next to the count deep inside a lattice (the
+    formula is exercise 2 of notebook 03, so the text gives only the number).
 
     Parameters
     ----------
@@ -313,7 +314,7 @@ def particles_explorer(
             expected = 2 * math.floor(2 * eta) + 1
             text += (
                 f"<br>particle {i} has <b>{j.size}</b> neighbours, itself included "
-                f"(inside a lattice: 2&lfloor;2&eta;&rfloor; + 1 = {expected})"
+                f"(deep inside a lattice: {expected})"
             )
         return text
 
