@@ -308,6 +308,14 @@ def test_single_precision_is_named():
         )
 
 
+def test_a_missing_return_is_named():
+    def my_kernel(r, h):
+        2 / (3 * h) * sph.M4.shape(np.array(abs(r) / h))  # computed, never returned
+
+    with pytest.raises(CheckFailed, match=r"my_kernel\(0, 0.1\) returned None: .*return statement"):
+        checks.check_kernel(my_kernel)
+
+
 def test_lists_are_accepted_where_the_text_says_numpy_array(capsys):
     checks.check_positions(lambda n: [(i + 0.5) / n for i in range(n)])
     checks.check_density(lambda x, h, m: list(sph.density(x, h, m)))

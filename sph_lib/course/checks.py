@@ -78,6 +78,8 @@ def _as_float_array(function: Callable[..., Any], result: Any, call: str) -> np.
     A result in a low-precision float type (float16, float32) is refused with a sentence that
     says so: it carries about 7 digits, far fewer than the checks' tolerances.
     """
+    if result is None:
+        raise CheckFailed(f"{call} returned None: the function needs a return statement")
     dtype = getattr(result, "dtype", None)
     if dtype is None and isinstance(result, list | tuple) and result:
         dtype = getattr(result[0], "dtype", None)
