@@ -151,6 +151,8 @@ def test_neighbours_must_be_ascending_and_each_once(capsys):
         checks.check_neighbours(lambda x, x0, h: found(x, x0, h)[::-1])
     with pytest.raises(CheckFailed, match=r"lists particle \d+ more than once"):
         checks.check_neighbours(lambda x, x0, h: found(x, x0, h) * 2)
+    with pytest.raises(CheckFailed, match=r"returned a True/False mask, one per particle"):
+        checks.check_neighbours(lambda x, x0, h: np.abs(x - x0) <= 2 * h * (1 + 1e-12))
     checks.check_neighbours(sph.find_neighbours)  # a numpy array is as good as a list
     checks.check_neighbours(lambda x, x0, h: tuple(found(x, x0, h)))
     assert capsys.readouterr().out.count("Correct: ") == 2

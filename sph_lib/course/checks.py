@@ -412,6 +412,11 @@ def check_neighbours(my_neighbours: Callable[[Any, float, float], Any]) -> None:
                 f"{call} returned a {type(result).__name__}, which has no order: return a list "
                 "(or numpy array) of the indices in ascending order"
             )
+        if np.asarray(result).dtype == bool and np.size(result) == x.size:
+            raise CheckFailed(
+                f"{call} returned a True/False mask, one per particle; return the indices of "
+                "the True ones (np.flatnonzero(mask), or j in the loop)"
+            )
         try:
             listed = [int(j) for j in result]
         except (TypeError, ValueError):
