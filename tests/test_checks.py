@@ -338,6 +338,12 @@ def test_typed_in_normalisation_constants_are_caught():
     with pytest.raises(CheckFailed, match=r"that is the integral itself; sigma is one over it"):
         checks.check_normalisation(not_inverted)
 
+    def line_measure_only(shape, support, dim):
+        return right_normalisation(shape, support, 1)
+
+    with pytest.raises(CheckFailed, match=r"\(M4.shape, 2, 2\) .*in 2D the measure is 2 pi q dq"):
+        checks.check_normalisation(line_measure_only)
+
     def fixed_range(shape, support, dim):  # integrates to q = 2 whatever the support
         return right_normalisation(shape, 2.0, dim)
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..adaptive import newton_update
 from ..density import density, edge_zone, shepard_density
-from ..kernels import M4, get_kernel, matched_eta
+from ..kernels import M4, M6, get_kernel, matched_eta
 from ..neighbours import neighbour_counts
 from ..particles import jittered_positions, smoothing_length, uniform_positions
 
@@ -337,8 +337,6 @@ def check_normalisation(my_normalisation: Callable[[Callable[..., Any], float, i
     CheckFailed
         If a constant is off by more than 1e-6 relative.
     """
-    from ..kernels import M6
-
     cases = [("M4.shape", M4.shape, M4.support, d, M4.normalisation(d)) for d in (1, 2, 3)]
     cases += [("M6.shape", M6.shape, M6.support, d, M6.normalisation(d)) for d in (1, 3)]
     cases += [("trial_shape", _trial_shape, 1.7, d, _TRIAL_SIGMA[d]) for d in (1, 2, 3)]
@@ -355,6 +353,13 @@ def check_normalisation(my_normalisation: Callable[[Callable[..., Any], float, i
                 )
             elif _matches(got, 1 / expected, rel_tol=1e-6):
                 hint = ": that is the integral itself; sigma is one over it"
+            elif any(
+                _matches(got, c[4], rel_tol=1e-6) for c in cases if c[0] == name and c[3] != dim
+            ):
+                hint = (
+                    f": that is sigma for another dimension; in {dim}D the measure is "
+                    + {1: "2 dq (both signs of q)", 2: "2 pi q dq", 3: "4 pi q^2 dq"}[dim]
+                )
             raise CheckFailed(
                 f"{call} returned {got!r}; expected sigma_{dim} = {expected:.8g}{hint}"
             )
