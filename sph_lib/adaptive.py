@@ -24,7 +24,17 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_box, as_count, as_masses, as_positions, as_positive_scalar
+from ._validation import (
+    as_box,
+    as_count,
+    as_length_array,
+    as_mass_array,
+    as_masses,
+    as_positions,
+    as_positive_scalar,
+    as_real_array,
+    check_mass_per_length,
+)
 from .density import _as_boundary, _sums_at_points, _with_ghosts
 from .kernels import M4, Kernel, get_kernel
 from .neighbours import sorted_order, support_reach
@@ -74,14 +84,36 @@ def newton_update(h: Any, rho: Any, drho_dh: Any, eta: float, m: Any = 1.0) -> n
     Returns
     -------
     numpy.ndarray
-        The new smoothing lengths (a step with f' = 0 goes 20 % the way the sign of f says).
+        The new smoothing lengths (a step with f' = 0 goes 20 % the way the sign of f says),
+        always finite and within [0.8 h, 1.2 h].
+
+    Raises
+    ------
+    ValueError
+        If ``h`` is not in [1e-100, 1e100], ``rho`` is negative, any argument is not finite
+        real numbers, ``eta`` is not in [1e-100, 1e100], ``m`` is not a valid mass, or the
+        shapes do not broadcast together.
     """
-    h = np.asarray(h, dtype=float)
-    target = eta * np.asarray(m, dtype=float) / h  # the rho that h stands for
-    f = np.asarray(rho, dtype=float) - target
-    slope = np.asarray(drho_dh, dtype=float) + target / h
-    with np.errstate(divide="ignore", invalid="ignore"):
+    h = as_length_array(h, "h")
+    rho = as_real_array(rho, "rho")
+    if np.any(rho < 0):
+        raise ValueError(f"rho must be >= 0 (a density), got {float(rho.min())!r}")
+    drho_dh = as_real_array(drho_dh, "drho_dh")
+    eta = as_positive_scalar(eta, "eta")
+    m = as_mass_array(m, "m")
+    try:
+        np.broadcast_shapes(h.shape, rho.shape, drho_dh.shape, m.shape)
+    except ValueError:
+        raise ValueError(
+            f"h, rho, drho_dh and m must have shapes that broadcast together, got {h.shape}, "
+            f"{rho.shape}, {drho_dh.shape} and {m.shape}"
+        ) from None
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        target = eta * m / h  # the rho that h stands for
+        f = rho - target
+        slope = drho_dh + target / h
         step = np.where(slope != 0, h - f / slope, np.where(f > 0, 0.8 * h, 1.2 * h))
+    step = np.where(np.isnan(step), np.where(f > 0, 0.8 * h, 1.2 * h), step)
     return np.clip(step, 0.8 * h, 1.2 * h)
 
 
@@ -158,7 +190,9 @@ def adaptive_smoothing_lengths(
     xs = x if order is None else x[order]
     ms = masses if order is None else masses[order]
     sigma = kernel.normalisation(1)
-    h = smoothing_length(xs, eta) * ms / ms.mean()
+    h = smoothing_length(xs, eta) * (ms / ms.mean())
+    as_length_array(h, "m (the starting h_i = eta * mean spacing * m_i / mean(m))")
+    check_mass_per_length(ms, h)
 
     def slope_shape(q: np.ndarray) -> np.ndarray:  # d w + q w'(q), d = 1
         return kernel.shape(q) + q * kernel.shape_derivative(q)

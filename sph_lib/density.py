@@ -21,11 +21,16 @@ from typing import Any
 import numpy as np
 
 from ._validation import (
+    _is_text,
     as_box,
+    as_choice,
     as_masses,
     as_positions,
     as_positive_scalar,
+    as_real_array,
     as_smoothing_lengths,
+    check_mass_per_length,
+    check_resolved,
 )
 from .kernels import M4, Kernel, ShapeFunction, get_kernel
 from .neighbours import sorted_order, support_reach
@@ -124,6 +129,7 @@ def density(
     per_particle = np.ndim(h) != 0
     if per_particle and targets is not None:
         raise ValueError("h must be a single smoothing length when at= is given, got an array")
+    _check_scales(x, h, masses, targets, boundary, box)
 
     order = sorted_order(x)
     xs = x if order is None else x[order]
@@ -157,9 +163,26 @@ def density(
 
 
 def _as_boundary(boundary: Any) -> str:
-    if boundary not in BOUNDARIES:
-        raise ValueError(f"boundary must be one of {', '.join(BOUNDARIES)}, got {boundary!r}")
-    return boundary
+    return as_choice(boundary, "boundary", BOUNDARIES)
+
+
+def _check_scales(
+    x: np.ndarray,
+    h: float | np.ndarray,
+    masses: float | np.ndarray,
+    targets: np.ndarray | None,
+    boundary: str,
+    box: Any,
+) -> None:
+    """Refuse an h the positions (with ``at`` and any ghosts) cannot resolve, or tiny m / h."""
+    scale = float(np.max(np.abs(x)))
+    if targets is not None:
+        scale = max(scale, float(np.max(np.abs(targets))))
+    if boundary != "open":
+        a, b = as_box(box)
+        scale = max(scale, abs(2 * a - b), abs(2 * b - a))  # ghosts lie in [2a - b, 2b - a]
+    check_resolved(scale, float(np.min(h)))
+    check_mass_per_length(masses, h)
 
 
 def _with_ghosts(
@@ -382,6 +405,7 @@ def density_bruteforce(
     if np.ndim(h) != 0 and at is not None:
         raise ValueError("h must be a single smoothing length when at= is given, got an array")
     targets = x if at is None else as_positions(at, "at", minimum=1)
+    _check_scales(x, h, masses, None if at is None else targets, "open", None)
     h_i = np.broadcast_to(h, targets.shape)
     rho = np.empty(targets.size)
     for i, x_i in enumerate(targets):
@@ -440,7 +464,7 @@ class DensitySweep:
 
 
 def sweep_eta(
-    x: Any, etas: Iterable[float], m: float = 1.0, *, kernel: Kernel | str = M4
+    x: Any, etas: float | Iterable[float], m: float = 1.0, *, kernel: Kernel | str = M4
 ) -> DensitySweep:
     """Run the exercise for several eta: h from eta, then the density of every particle.
 
@@ -451,8 +475,8 @@ def sweep_eta(
     ----------
     x : array_like
         Particle positions (sorted into ascending order in the result).
-    etas : iterable of float
-        At least one value of eta, each > 0.
+    etas : float or iterable of float
+        At least one value of eta, each in [1e-100, 1e100]; a single number is one eta.
     m : float, default 1.0
         Mass of each particle, >= 0.
     kernel : Kernel or str, default M4
@@ -466,10 +490,11 @@ def sweep_eta(
     Raises
     ------
     ValueError
-        If ``etas`` is empty or on any bad input of :func:`smoothing_length` or :func:`density`.
+        If ``etas`` is empty or not numbers, or on any bad input of :func:`smoothing_length`
+        or :func:`density`.
     """
     x = np.sort(as_positions(x, "x", minimum=2))
-    eta_values: Sequence[float] = [as_positive_scalar(eta, "eta") for eta in etas]
+    eta_values: Sequence[float] = _as_etas(etas)
     if not eta_values:
         raise ValueError("etas must hold at least one value of eta, got none")
     mass = as_masses(m, x.size)
@@ -483,6 +508,22 @@ def sweep_eta(
     return DensitySweep(
         x=x, etas=tuple(eta_values), smoothing_lengths=hs, rho=rho, kernel=kernel, mass=float(mass)
     )
+
+
+def _as_etas(etas: Any) -> list[float]:
+    """One eta or an iterable of them, each checked (the message names ``eta``)."""
+    if np.ndim(etas) == 0 and not _is_text(etas):
+        try:
+            iter(etas)
+        except TypeError:
+            return [as_positive_scalar(etas, "eta")]
+    if _is_text(etas) or np.ndim(etas) > 1:
+        raise ValueError(f"etas must be a number or a list of numbers, got {etas!r}")
+    try:
+        values = list(etas)
+    except TypeError:
+        raise ValueError(f"etas must be a number or a list of numbers, got {etas!r}") from None
+    return [as_positive_scalar(eta, "eta") for eta in values]
 
 
 @dataclass(frozen=True)
@@ -532,21 +573,32 @@ def edge_zone(x: Any, rho: Any, *, tolerance: float = 1e-9) -> EdgeZone:
     Raises
     ------
     ValueError
-        If ``x`` and ``rho`` differ in length, hold NaN or inf, or ``tolerance`` is not > 0.
+        If ``x`` and ``rho`` differ in length, hold NaN or inf, ``rho`` is negative or the
+        middle particle's 0, or ``tolerance`` is not in [1e-100, 1e100].
     """
     x = as_positions(x, "x", minimum=2)
-    rho = as_positions(rho, "rho", minimum=2)
+    rho = as_real_array(rho, "rho")
     if rho.shape != x.shape:
-        raise ValueError(f"rho must hold one density per particle ({x.size}), got {rho.size}")
+        raise ValueError(
+            f"rho must hold one density per particle ({x.size}), got shape {rho.shape}"
+        )
+    if np.any(rho < 0):
+        raise ValueError(f"rho must be >= 0 (a density), got {float(rho.min())!r}")
     tolerance = as_positive_scalar(tolerance, "tolerance")
     order = np.argsort(x, kind="stable")
     xs, values = x[order], rho[order]
     middle = values[xs.size // 2]
     if middle <= 0.0:
         raise ValueError(f"rho of the middle particle must be > 0, got {float(middle)!r}")
-    differs = np.abs(values[: xs.size // 2] / middle - 1.0) > tolerance
+    with np.errstate(over="ignore"):
+        ratios = values[: xs.size // 2] / middle
+        depth = float(1.0 - values[0] / middle)
+    if not np.isfinite(depth):
+        raise ValueError(
+            f"rho spans too wide a range: rho[0] / rho_mid = {float(values[0])!r} / "
+            f"{float(middle)!r} overflows"
+        )
+    differs = np.abs(ratios - 1.0) > tolerance
     affected = int(np.argmin(differs)) if not differs.all() else int(differs.size)
     spacing = (xs[-1] - xs[0]) / (xs.size - 1)
-    return EdgeZone(
-        depth=float(1.0 - values[0] / middle), affected=affected, width=float(affected * spacing)
-    )
+    return EdgeZone(depth=depth, affected=affected, width=float(affected * spacing))

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_positive_scalar
+from ._validation import _describe, as_count, as_positive_scalar, as_real_array
 
 __all__ = [
     "GAUSSIAN",
@@ -88,10 +88,16 @@ class Kernel:
         ValueError
             If the kernel is not defined in ``dim`` dimensions.
         """
-        if isinstance(dim, bool) or dim not in self.normalisation_by_dim:
-            known = ", ".join(str(d) for d in sorted(self.normalisation_by_dim))
-            raise ValueError(f"dim must be one of {known} for kernel {self.name}, got {dim!r}")
-        return self.normalisation_by_dim[dim]
+        known = ", ".join(str(d) for d in sorted(self.normalisation_by_dim))
+        try:
+            number = as_count(dim, "dim", minimum=1)
+        except ValueError:
+            number = None
+        if number not in self.normalisation_by_dim:
+            raise ValueError(
+                f"dim must be one of {known} for kernel {self.name}, got {_describe(dim)}"
+            )
+        return self.normalisation_by_dim[number]
 
     def __call__(self, r: Any, h: float, dim: int = 1) -> np.ndarray:
         """Evaluate :math:`W(r, h) = \\sigma_d h^{-d} w(|r|/h)` (exercise, equations 2-3).
@@ -113,14 +119,16 @@ class Kernel:
         Raises
         ------
         ValueError
-            If ``h`` is not a finite number > 0, ``r`` holds NaN or inf, or ``dim`` is unknown.
+            If ``h`` is not in [1e-100, 1e100], ``r`` is not an array of finite real numbers,
+            or ``dim`` is unknown. Any finite ``r`` is accepted: far beyond the support W = 0.
         """
         sigma = self.normalisation(dim)
         h = as_positive_scalar(h, "h")
-        q = np.abs(np.asarray(r, dtype=float)) / h
-        if not np.isfinite(q).all():
-            raise ValueError("r must be finite: it holds NaN or inf")
-        return (sigma / h**dim) * self.shape(q)
+        separations = as_real_array(r, "r")
+        with np.errstate(over="ignore"):  # |r|/h beyond the float range is inf: w(inf) = 0
+            q = np.abs(separations) / h
+        power = as_count(dim, "dim", minimum=1)  # a plain int, once normalisation() took it
+        return (sigma / h**power) * self.shape(q)
 
 
 def _cube(t: np.ndarray) -> np.ndarray:
@@ -203,13 +211,14 @@ M6 = Kernel(
 
 
 def _wendland_c2_1d(q: np.ndarray) -> np.ndarray:
-    t = np.maximum(1.0 - 0.5 * np.asarray(q, dtype=float), 0.0)
-    return t * t * t * (1.0 + 1.5 * np.asarray(q, dtype=float))
+    q = np.minimum(np.asarray(q, dtype=float), 2.0)  # w = 0 beyond 2, also for huge or inf q
+    t = 1.0 - 0.5 * q
+    return t * t * t * (1.0 + 1.5 * q)
 
 
 def _wendland_c2_1d_derivative(q: np.ndarray) -> np.ndarray:
-    q = np.asarray(q, dtype=float)
-    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    q = np.minimum(np.asarray(q, dtype=float), 2.0)
+    t = 1.0 - 0.5 * q
     return -3.0 * q * t * t
 
 
@@ -229,12 +238,12 @@ _GAUSS_LOST = math.exp(-(_GAUSS_CUT**2))
 
 
 def _gaussian(q: np.ndarray) -> np.ndarray:
-    q = np.asarray(q, dtype=float)
+    q = np.minimum(np.asarray(q, dtype=float), _GAUSS_CUT)  # no inf * 0 beyond the cut
     return np.where(q < _GAUSS_CUT, np.exp(-q * q), 0.0)
 
 
 def _gaussian_derivative(q: np.ndarray) -> np.ndarray:
-    q = np.asarray(q, dtype=float)
+    q = np.minimum(np.asarray(q, dtype=float), _GAUSS_CUT)
     return np.where(q < _GAUSS_CUT, -2.0 * q * np.exp(-q * q), 0.0)
 
 
@@ -260,7 +269,7 @@ GAUSSIAN = Kernel(
 KERNELS: dict[str, Kernel] = {k.name: k for k in (M4, M5, M6, WENDLAND_C2, GAUSSIAN)}
 
 
-def get_kernel(kernel: Kernel | str) -> Kernel:
+def get_kernel(kernel: Kernel | str, name: str = "kernel") -> Kernel:
     """Return a :class:`Kernel`, given one or its name.
 
     Parameters
@@ -268,6 +277,8 @@ def get_kernel(kernel: Kernel | str) -> Kernel:
     kernel : Kernel or str
         A kernel object, or the name of one (case-insensitive): ``"M4"``, ``"M5"``, ``"M6"``,
         ``"WendlandC2"`` or ``"Gaussian"``.
+    name : str, default "kernel"
+        The argument named in the error message (``"reference"`` for :func:`matched_eta`).
 
     Returns
     -------
@@ -282,10 +293,12 @@ def get_kernel(kernel: Kernel | str) -> Kernel:
     if isinstance(kernel, Kernel):
         return kernel
     if isinstance(kernel, str):
-        for name, known in KERNELS.items():
-            if name.lower() == kernel.lower():
+        for known_name, known in KERNELS.items():
+            if known_name.lower() == kernel.lower():
                 return known
-    raise ValueError(f"kernel must be one of {', '.join(KERNELS)} or a Kernel, got {kernel!r}")
+    raise ValueError(
+        f"{name} must be one of {', '.join(KERNELS)} or a Kernel, got {_describe(kernel)}"
+    )
 
 
 def cubic_spline(r: Any, h: float, dim: int = 1) -> np.ndarray:
@@ -321,7 +334,7 @@ def cubic_spline(r: Any, h: float, dim: int = 1) -> np.ndarray:
     Raises
     ------
     ValueError
-        If ``h`` is not a finite number > 0, ``r`` is not finite or ``dim`` is not 1, 2 or 3.
+        If ``h`` is not in [1e-100, 1e100], ``r`` is not finite or ``dim`` is not 1, 2 or 3.
 
     Examples
     --------
@@ -378,5 +391,7 @@ def matched_eta(kernel: Kernel | str, eta: float = 1.2, reference: Kernel | str 
     ValueError
         If ``eta`` is not a finite number > 0 or a kernel is unknown.
     """
+    kernel = get_kernel(kernel, "kernel")
+    reference = get_kernel(reference, "reference")
     eta = as_positive_scalar(eta, "eta")
     return eta * kernel_width(reference) / kernel_width(kernel)

@@ -20,10 +20,18 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_positions, as_positive_scalar
+from ._validation import as_positions, as_positive_scalar, check_resolved
 from .kernels import M4, Kernel, get_kernel
 
-__all__ = ["ROUND_OFF", "find_neighbours", "neighbour_counts", "sorted_order", "support_reach"]
+__all__ = [
+    "ROUND_OFF",
+    "find_neighbours",
+    "neighbour_counts",
+    "sorted_order",
+    "support_reach",
+    "support_window",
+    "within_support",
+]
 
 ROUND_OFF = 8.0 * np.finfo(float).eps
 """Relative tolerance of the support test (see the module docstring)."""
@@ -48,6 +56,74 @@ def support_reach(h: float, kernel: Kernel, scale: float) -> float:
     """
     radius = kernel.support * h
     return radius + ROUND_OFF * (radius + scale)
+
+
+def within_support(separation: Any, reach: Any) -> np.ndarray:
+    """The one support test of the library: :math:`|x_j - x_i| \\le` ``reach``.
+
+    ``separation`` is the floating-point difference ``x_j - x_i``. Rounding a difference is
+    symmetric (``x_j - x_i == -(x_i - x_j)`` exactly), so j is inside the support of i exactly
+    when i is inside that of j, and it is monotone in ``x_j``, so in sorted order the particles
+    that pass form one window (:func:`support_window`).
+
+    Parameters
+    ----------
+    separation : array_like
+        Differences ``x_j - x_i``.
+    reach : float or array_like
+        The largest :math:`|r|` counted, from :func:`support_reach`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Booleans, True inside the (closed) support.
+    """
+    return np.abs(separation) <= reach
+
+
+def support_window(
+    xs: np.ndarray, targets: np.ndarray, reach: float, scale: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """For each target t, the window ``[first, stop)`` of sorted ``xs`` inside its support.
+
+    Two binary searches find a window a few units in the last place too wide; its ends are
+    then trimmed with :func:`within_support` itself, so ``xs[first:stop]`` are exactly the
+    positions with ``within_support(xs[j] - t, reach)``.
+
+    Parameters
+    ----------
+    xs : numpy.ndarray
+        Positions, ascending.
+    targets : numpy.ndarray
+        The points whose supports are wanted.
+    reach : float
+        From :func:`support_reach`.
+    scale : float
+        The largest :math:`|x|` of ``xs`` and ``targets``.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``first`` and ``stop``, integer arrays with the shape of ``targets``.
+    """
+    pad = reach + 4.0 * np.finfo(float).eps * (reach + scale)  # covers rounding t +- reach
+    first = np.searchsorted(xs, targets - pad, side="left")
+    stop = np.searchsorted(xs, targets + pad, side="right")
+    top = xs.size - 1
+    # trim from the left while the first position fails the test (equal values fail together)
+    todo = np.flatnonzero(first < stop)
+    while todo.size:
+        fails = ~within_support(xs[first[todo]] - targets[todo], reach)
+        todo = todo[fails]
+        first[todo] = np.searchsorted(xs, xs[first[todo]], side="right")
+        todo = todo[first[todo] < stop[todo]]
+    todo = np.flatnonzero(first < stop)
+    while todo.size:
+        fails = ~within_support(xs[np.minimum(stop[todo] - 1, top)] - targets[todo], reach)
+        todo = todo[fails]
+        stop[todo] = np.searchsorted(xs, xs[stop[todo] - 1], side="left")
+        todo = todo[first[todo] < stop[todo]]
+    return first, np.maximum(stop, first)
 
 
 def sorted_order(x: np.ndarray) -> np.ndarray | None:
@@ -96,7 +172,8 @@ def find_neighbours(x: Any, x0: float, h: float, *, kernel: Kernel | str = M4) -
     Raises
     ------
     ValueError
-        If ``x`` or ``x0`` is not finite, ``x`` is empty, ``h`` is not > 0 or the kernel is unknown.
+        If ``x`` or ``x0`` is not finite, ``x`` is empty, ``h`` is not in [1e-100, 1e100] or
+        too small for the positions (max|x| > 1e12 h), or the kernel is unknown.
 
     Examples
     --------
@@ -111,16 +188,19 @@ def find_neighbours(x: Any, x0: float, h: float, *, kernel: Kernel | str = M4) -
     centre = float(as_positions(x0, "x0", minimum=1)[0])
     h = as_positive_scalar(h, "h")
     kernel = get_kernel(kernel)
-    reach = support_reach(h, kernel, max(float(np.max(np.abs(x))), abs(centre)))
-    return np.flatnonzero(np.abs(x - centre) <= reach)
+    scale = max(float(np.max(np.abs(x))), abs(centre))
+    check_resolved(scale, h)
+    return np.flatnonzero(within_support(x - centre, support_reach(h, kernel, scale)))
 
 
 def neighbour_counts(x: Any, h: float, *, kernel: Kernel | str = M4) -> np.ndarray:
     """Number of neighbours of every particle, itself included, in O(N log N).
 
     Sorts the positions once and finds each particle's window of neighbours with two binary
-    searches (``numpy.searchsorted``); the count is the window's width. It agrees with
-    ``len(find_neighbours(x, x[i], h))`` for every i. Inside a lattice with spacing 1/n and
+    searches (``numpy.searchsorted``), trimmed by the same support test as
+    :func:`find_neighbours` (:func:`within_support`); the count is the window's width. So it
+    agrees with ``len(find_neighbours(x, x[i], h))`` for every i, also for a pair at 2h
+    within round-off. Inside a lattice with spacing 1/n and
     h = eta/n the count is :math:`2\\lfloor 2\\eta \\rfloor + 1`, so :math:`4\\eta + 1` at
     integer eta.
 
@@ -141,17 +221,18 @@ def neighbour_counts(x: Any, h: float, *, kernel: Kernel | str = M4) -> np.ndarr
     Raises
     ------
     ValueError
-        If ``x`` is not finite or empty, ``h`` is not > 0 or the kernel is unknown.
+        If ``x`` is not finite or empty, ``h`` is not in [1e-100, 1e100] or too small for the
+        positions (max|x| > 1e12 h), or the kernel is unknown.
     """
     x = as_positions(x, "x", minimum=1)
     h = as_positive_scalar(h, "h")
     kernel = get_kernel(kernel)
     order = sorted_order(x)
     xs = x if order is None else x[order]
-    reach = support_reach(h, kernel, float(np.max(np.abs(xs))))
-    counts = np.searchsorted(xs, xs + reach, side="right") - np.searchsorted(
-        xs, xs - reach, side="left"
-    )
+    scale = float(np.max(np.abs(xs)))
+    check_resolved(scale, h)
+    first, stop = support_window(xs, xs, support_reach(h, kernel, scale), scale)
+    counts = stop - first
     if order is None:
         return counts
     result = np.empty_like(counts)

@@ -6,7 +6,16 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_count, as_positions, as_positive_scalar
+from ._validation import (
+    SCALE_MAX,
+    SCALE_MIN,
+    _as_real_number,
+    as_count,
+    as_positions,
+    as_positive_scalar,
+    check_allocation,
+    check_resolved,
+)
 
 __all__ = [
     "jittered_positions",
@@ -15,6 +24,13 @@ __all__ = [
     "smoothing_length",
     "uniform_positions",
 ]
+
+
+def _particle_count(n: Any) -> int:
+    """``n`` as an int >= 2 whose positions (8 bytes each, twice while built) fit in memory."""
+    n = as_count(n, "n", minimum=2)
+    check_allocation(16.0 * n, "n", n)
+    return n
 
 
 def uniform_positions(n: int) -> np.ndarray:
@@ -38,14 +54,15 @@ def uniform_positions(n: int) -> np.ndarray:
     Raises
     ------
     ValueError
-        If ``n`` is not an integer >= 2.
+        If ``n`` is not an integer >= 2, or its positions would not fit in the memory
+        available.
 
     Examples
     --------
     >>> uniform_positions(4)
     array([0.125, 0.375, 0.625, 0.875])
     """
-    n = as_count(n, "n", minimum=2)
+    n = _particle_count(n)
     return (np.arange(n, dtype=float) + 0.5) / n
 
 
@@ -81,11 +98,8 @@ def jittered_positions(n: int, amplitude: float, seed: int) -> np.ndarray:
     >>> bool(np.all(np.abs(x - uniform_positions(5)) <= 0.3 / 5))
     True
     """
-    n = as_count(n, "n", minimum=2)
-    try:
-        shift = float(amplitude)
-    except (TypeError, ValueError):
-        raise ValueError(f"amplitude must be a number in [0, 0.5), got {amplitude!r}") from None
+    n = _particle_count(n)
+    shift = _as_real_number(amplitude, "amplitude", "a number in [0, 0.5)")
     if not 0.0 <= shift < 0.5:
         raise ValueError(f"amplitude must be a number in [0, 0.5), got {shift!r}")
     rng = np.random.default_rng(as_count(seed, "seed", minimum=0))
@@ -112,7 +126,7 @@ def random_positions(n: int, seed: int) -> np.ndarray:
     ValueError
         If ``n`` is not an integer >= 2 or ``seed`` is not an integer >= 0.
     """
-    n = as_count(n, "n", minimum=2)
+    n = _particle_count(n)
     rng = np.random.default_rng(as_count(seed, "seed", minimum=0))
     return np.sort(1.0 - rng.random(n))  # random() is in [0, 1): 1 - it is in (0, 1]
 
@@ -177,8 +191,9 @@ def smoothing_length(x: Any, eta: float) -> float:
     Raises
     ------
     ValueError
-        If ``eta`` is not a finite number > 0, ``x`` holds NaN or inf or fewer than two
-        positions, or every particle sits on top of another one (h would be 0).
+        If ``eta`` is not in [1e-100, 1e100], ``x`` holds NaN or inf or fewer than two
+        positions, every particle sits on top of another one (h would be 0), or h would be
+        below 1e-100 or too small for the positions to resolve (max|x| > 1e12 h).
 
     Examples
     --------
@@ -193,4 +208,14 @@ def smoothing_length(x: Any, eta: float) -> float:
             "x must contain at least two distinct positions with separate neighbours: every "
             "particle coincides with another, so the mean nearest-neighbour distance and h are 0"
         )
-    return eta * mean_nearest
+    h = eta * mean_nearest
+    told = (
+        f"eta = {eta!r} times the mean nearest-neighbour distance {mean_nearest!r} "
+        f"gives h = {h!r}"
+    )
+    if not SCALE_MIN <= h <= SCALE_MAX:
+        raise ValueError(
+            f"eta does not fit these positions: {told}, outside [{SCALE_MIN:g}, {SCALE_MAX:g}]"
+        )
+    check_resolved(float(max(abs(xs[0]), abs(xs[-1]))), h, "eta", told)
+    return h

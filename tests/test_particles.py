@@ -37,7 +37,12 @@ def brute_nearest(x):
 def test_smoothing_length_matches_its_definition(values, eta):
     x = np.array(values)
     np.testing.assert_allclose(sph.nearest_neighbour_distances(x), brute_nearest(x), rtol=0, atol=0)
-    assert sph.smoothing_length(x, eta) == pytest.approx(eta * brute_nearest(x).mean(), rel=1e-12)
+    expected = eta * brute_nearest(x).mean()
+    if expected < 1e-100 or np.max(np.abs(x)) > 1e12 * expected:  # outside the accepted range
+        with pytest.raises(ValueError, match=r"^eta (does not fit|is too small for) these"):
+            sph.smoothing_length(x, eta)
+        return
+    assert sph.smoothing_length(x, eta) == pytest.approx(expected, rel=1e-12)
 
 
 def test_smoothing_length_does_not_need_sorted_input():
