@@ -339,7 +339,7 @@ def check_resolved(scale: float, h: float, name: str = "h", told: str = "") -> N
             f"{name} is too small for these positions: {given}, but the positions reach "
             f"|x| = {scale:.6g}, more than {RESOLUTION:g} h, where floats cannot resolve the "
             f"kernel; shift the positions towards 0 (the density is translation invariant) "
-            f"or use a larger h"
+            f"or use a larger {name}"
         )
 
 
@@ -376,6 +376,10 @@ def _available_memory() -> int | None:
 
 
 def _size(nbytes: float) -> str:
+    try:
+        nbytes = float(nbytes)
+    except OverflowError:
+        return "1e308+ bytes"
     for unit in ("bytes", "KB", "MB", "GB", "TB", "PB", "EB"):
         if nbytes < 1000 or unit == "EB":
             return f"{nbytes:.3g} {unit}"
@@ -388,8 +392,8 @@ def check_allocation(nbytes: float, name: str, value: Any) -> None:
 
     Parameters
     ----------
-    nbytes : float
-        Estimated bytes the request needs.
+    nbytes : int or float
+        Estimated bytes the request needs (an int may exceed the float range).
     name : str
         The argument that sets the size (``"n"``).
     value : object
@@ -398,7 +402,7 @@ def check_allocation(nbytes: float, name: str, value: Any) -> None:
     available = _available_memory()
     if available is not None and nbytes > available:
         raise ValueError(
-            f"{name} = {value!r} needs about {_size(nbytes)} of memory, more than the "
+            f"{name} = {_describe(value)} needs about {_size(nbytes)} of memory, more than the "
             f"{_size(available)} available"
         )
 

@@ -7,12 +7,13 @@ figure (the exercise's Figure 1) into a folder and prints the edge and interior 
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
-from ._validation import as_count, as_positive_scalar
+from ._validation import SCALE_MAX, SCALE_MIN, as_count, as_positive_scalar, check_allocation
 from .density import DensitySweep, sweep_eta
 from .io import atomic_write, write_results
 from .neighbours import neighbour_counts
@@ -27,6 +28,16 @@ DEFAULT_ETAS = (0.7, 1.2, 2.0, 3.0)
 choice; 2 and 3 show the edge zone widening while the interior stays exact."""
 
 PROG = "sph-density"
+
+BASE_BYTES = 100e6
+"""Memory of the interpreter with numpy and matplotlib (measured peak: 75 MB)."""
+BYTES_PER_PARTICLE = 64
+"""Peak memory per particle before the eta columns (measured: 44 bytes)."""
+BYTES_PER_PARTICLE_AND_ETA = 48
+"""Peak memory per particle and eta: a density column, the table, the plot (measured: 46 bytes).
+
+Measured as peak resident memory for n = 1e6 with 1, 4 and 8 eta (166, 300, 487 MB) and
+n = 3e6 with 4 eta (691 MB); the estimate is a little above every one of them."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -49,8 +60,16 @@ def _count(text: str) -> int:
 
 def _eta(text: str) -> float:
     try:
-        return as_positive_scalar(text, "eta")
+        number = float(text)
     except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}") from None
+    try:
+        return as_positive_scalar(number, "eta")
+    except ValueError:
+        if number > 0 and number != float("inf"):
+            raise argparse.ArgumentTypeError(
+                f"must be between {SCALE_MIN:g} and {SCALE_MAX:g}, got {text!r}"
+            ) from None
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}") from None
 
 
@@ -113,8 +132,25 @@ def _summary(sweep: DensitySweep) -> list[str]:
     return lines
 
 
+def _bytes_needed(n: int, etas: int) -> int:
+    """Estimated peak memory of a run (positions, sweep, table, text, figure) in bytes."""
+    return int(BASE_BYTES) + n * (BYTES_PER_PARTICLE + BYTES_PER_PARTICLE_AND_ETA * etas)
+
+
+def _fail(message: str) -> int:
+    print(f"{PROG}: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _why(error: OSError) -> str:
+    return error.strerror or errno.errorcode.get(error.errno or 0, "") or str(error)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status (0 on success, 2 on bad input).
+    """Run the command line; return the exit status (0 on success, 2 on bad input or a fault).
+
+    Every error (bad arguments, a folder that cannot be written, a full disk, a run too large
+    for the memory) is one line on stderr and exit status 2; Ctrl-C ends quietly with 130.
 
     Parameters
     ----------
@@ -124,30 +160,48 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 when the files were written.
+        0 when the files were written, 2 on an error, 130 when interrupted.
     """
+    try:
+        return _run(argv)
+    except KeyboardInterrupt:
+        return 130
+
+
+def _run(argv: Sequence[str] | None) -> int:
     args = build_parser().parse_args(argv)
+    try:
+        check_allocation(_bytes_needed(args.n, len(args.eta)), "--n", args.n)
+    except ValueError as error:
+        return _fail(str(error))
+    stem = args.out / f"sph_density_n{args.n}"
+    table, picture = stem.with_suffix(".txt"), stem.with_suffix(".png")
     try:
         args.out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        print(f"{PROG}: error: --out {str(args.out)!r}: {error.strerror}", file=sys.stderr)
-        return 2
+        return _fail(f"--out {str(args.out)!r}: {_why(error)}")
+    for target in (table, picture):
+        if target.is_dir():
+            return _fail(f"cannot write {target}: it is a folder")
     try:
         sweep = sweep_eta(uniform_positions(args.n), args.eta)
     except ValueError as error:
-        print(f"{PROG}: error: {error}", file=sys.stderr)
-        return 2
-
-    stem = args.out / f"sph_density_n{args.n}"
-    table = write_results(stem.with_suffix(".txt"), sweep)
+        return _fail(str(error))
 
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(8, 5), layout="constrained")
-    plot_density_sweep(sweep, figure.add_subplot())
-    picture = stem.with_suffix(".png")
-    with atomic_write(picture, "wb") as handle:
-        figure.savefig(handle, format="png", dpi=120)
+    try:
+        write_results(table, sweep)
+        figure = Figure(figsize=(8, 5), layout="constrained")
+        plot_density_sweep(sweep, figure.add_subplot())
+        with atomic_write(picture, "wb") as handle:
+            figure.savefig(handle, format="png", dpi=120)
+    except OSError as error:
+        name = error.filename if isinstance(error.filename, str) else None
+        where = f" {name}" if name else f" in {args.out}"
+        return _fail(f"cannot write{where}: {_why(error)}")
+    except (ValueError, MemoryError) as error:
+        return _fail(f"cannot write in {args.out}: {error}")
 
     print("\n".join(_summary(sweep)))
     print(f"wrote {table}")

@@ -29,7 +29,7 @@ __all__ = [
 def _particle_count(n: Any) -> int:
     """``n`` as an int >= 2 whose positions (8 bytes each, twice while built) fit in memory."""
     n = as_count(n, "n", minimum=2)
-    check_allocation(16.0 * n, "n", n)
+    check_allocation(16 * n, "n", n)
     return n
 
 
