@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import sph_lib as sph
-from sph_lib.neighbours import ROUND_OFF
+from sph_lib.neighbours import ROUND_OFF, support_reach, support_window, within_support
 
 
 def test_small_lattice_example():
@@ -85,3 +85,59 @@ def test_counts_agree_with_the_plain_search(values, h):
     counts = sph.neighbour_counts(x, h)
     expected = [len(sph.find_neighbours(x, xi, h)) for xi in x]
     np.testing.assert_array_equal(counts, expected)
+
+
+def test_the_pair_of_issue_9_is_counted_alike():
+    x = np.array([0.47864700286975187, 0.5796853086437588])
+    h = 0.05051915288700284  # x[1] - x[0] is 2h within round-off
+    counts = sph.neighbour_counts(x, h)
+    np.testing.assert_array_equal(counts, [len(sph.find_neighbours(x, xi, h)) for xi in x])
+    assert counts[0] == counts[1]  # the relation is symmetric
+
+
+def _ulps_away(value: float, steps: int) -> float:
+    """``value`` moved by ``steps`` units in the last place (either way)."""
+    direction = np.inf if steps > 0 else -np.inf
+    for _ in range(abs(steps)):
+        value = float(np.nextafter(value, direction))
+    return value
+
+
+@given(
+    st.floats(-10, 10, allow_subnormal=False),
+    st.floats(1e-6, 1.0),
+    st.integers(-8, 8),
+    st.integers(-8, 8),
+    st.sampled_from([sph.M4, sph.M5, sph.M6, sph.WENDLAND_C2, sph.GAUSSIAN]),
+    st.booleans(),
+)
+def test_property_counts_and_search_agree_at_the_support_edge(x0, h, up, down, kernel, nominal):
+    """Pairs a few ulps either side of the support's edge: R h itself (R h (1 +- ulps)), or
+    the reach with its round-off allowance, where a strict and a forgiving test part. The
+    one support test decides, and neighbour_counts and find_neighbours agree with it."""
+    scale = abs(x0) + kernel.support * h
+    edge = kernel.support * h if nominal else support_reach(h, kernel, scale)
+    x = np.array([x0, _ulps_away(x0 + edge, up), _ulps_away(x0 - edge, down)])
+    counts = sph.neighbour_counts(x, h, kernel=kernel)
+    search = [sph.find_neighbours(x, xi, h, kernel=kernel) for xi in x]
+    np.testing.assert_array_equal(counts, [len(found) for found in search])
+    for i, found in enumerate(search):  # symmetric: j sees i whenever i sees j
+        for j in found:
+            assert i in search[j]
+    reach = support_reach(h, kernel, float(np.max(np.abs(x))))
+    expected = within_support(x[:, None] - x[None, :], reach)
+    np.testing.assert_array_equal(counts, expected.sum(axis=0))
+
+
+@given(
+    st.lists(st.floats(-1, 2, allow_nan=False), min_size=2, max_size=40),
+    st.floats(1e-3, 0.3),
+)
+def test_property_support_window_is_exactly_the_support_test(values, h):
+    xs = np.sort(np.array(values))
+    reach = support_reach(h, sph.M4, float(np.max(np.abs(xs))))
+    targets = np.r_[xs, xs + 2 * h, xs - 2 * h]  # particles and points at exactly 2h
+    first, stop = support_window(xs, targets, reach, float(np.max(np.abs(targets))))
+    for t, a, b in zip(targets, first, stop, strict=True):
+        inside = np.flatnonzero(within_support(xs - t, reach))
+        np.testing.assert_array_equal(np.arange(a, b), inside)
