@@ -174,6 +174,10 @@ def _run(argv: Sequence[str] | None) -> int:
         check_allocation(_bytes_needed(args.n, len(args.eta)), "--n", args.n)
     except ValueError as error:
         return _fail(str(error))
+    try:
+        sweep = sweep_eta(uniform_positions(args.n), args.eta)
+    except ValueError as error:
+        return _fail(str(error))
     stem = args.out / f"sph_density_n{args.n}"
     table, picture = stem.with_suffix(".txt"), stem.with_suffix(".png")
     try:
@@ -183,10 +187,6 @@ def _run(argv: Sequence[str] | None) -> int:
     for target in (table, picture):
         if target.is_dir():
             return _fail(f"cannot write {target}: it is a folder")
-    try:
-        sweep = sweep_eta(uniform_positions(args.n), args.eta)
-    except ValueError as error:
-        return _fail(str(error))
 
     from matplotlib.figure import Figure
 

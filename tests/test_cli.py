@@ -1,14 +1,20 @@
 """The command-line run, end to end in a temporary folder, as a user would call it."""
 
+import errno
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import sph_lib as sph
+from sph_lib import cli
 
 
 def run(*args, cwd):
@@ -98,3 +104,125 @@ def test_out_that_is_a_file(tmp_path):
     result = run("--out", "taken", cwd=tmp_path)
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and "--out 'taken'" in result.stderr
+
+
+# issue 9, class 6: the command line under faults, one line on stderr and exit 2
+def run_in_process(capsys, *args):
+    status = cli.main([*args])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def one_error_line(err):
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("sph-density: error: "), err
+    return lines[0]
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--eta", "1e-307"], "argument --eta: must be between 1e-100 and 1e+100, got '1e-307'"),
+        (["--eta", "1e101"], "argument --eta: must be between 1e-100 and 1e+100, got '1e101'"),
+        (["--eta", "1e-20"], "eta is too small for these positions: eta = 1e-20 times"),
+        (["--n", "10" + "0" * 12], "--n = 10000000000000 needs about 2.56 PB of memory, more than"),
+        (["--n", "1" + "0" * 400], "needs about 1e308+ bytes of memory"),
+    ],
+)
+def test_extreme_arguments_are_one_line_and_exit_2(tmp_path, args, message):
+    result = run(*args, "--out", "out", cwd=tmp_path)
+    assert result.returncode == 2 and result.stdout == ""
+    assert message in one_error_line(result.stderr)
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("suffix", [".txt", ".png"])
+def test_a_target_that_is_a_folder(tmp_path, suffix):
+    (tmp_path / "out" / f"sph_density_n10{suffix}").mkdir(parents=True)
+    result = run("--n", "10", "--out", "out", cwd=tmp_path)
+    assert result.returncode == 2 and result.stdout == ""
+    line = one_error_line(result.stderr)
+    assert f"cannot write {Path('out') / f'sph_density_n10{suffix}'}: it is a folder" in line
+
+
+@pytest.mark.parametrize(
+    "code, text",
+    [(errno.EACCES, "Permission denied"), (errno.EROFS, "Read-only file system")],
+)
+def test_an_out_folder_that_cannot_be_written(tmp_path, capsys, monkeypatch, code, text):
+    """Root ignores permission bits, so the refusal is injected where the file is created."""
+
+    def refuse(*_args, **kwargs):
+        raise OSError(code, os.strerror(code), str(Path(kwargs["dir"]) / ".tmp"))
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    status, out, err = run_in_process(capsys, "--n", "10", "--out", str(tmp_path))
+    assert status == 2 and out == ""
+    assert f"cannot write {tmp_path / '.tmp'}: {text}" in one_error_line(err)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_a_read_only_out_folder_for_real(tmp_path):
+    out = tmp_path / "ro"
+    out.mkdir()
+    out.chmod(0o555)
+    try:
+        result = run("--n", "10", "--out", "ro", cwd=tmp_path)
+    finally:
+        out.chmod(0o755)
+    assert result.returncode == 2 and "Permission denied" in one_error_line(result.stderr)
+
+
+@pytest.mark.parametrize("stage", ["txt", "png"])
+def test_a_full_disk(tmp_path, capsys, monkeypatch, stage):
+    """ENOSPC at the txt or at the png: one line, exit 2, no half file, no temporary."""
+    (tmp_path / "sph_density_n10.txt").write_text("old\n")
+    real_fsync, calls = os.fsync, []
+
+    def fsync(fd):
+        calls.append(fd)
+        if stage == "txt" or len(calls) == 2:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        real_fsync(fd)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    status, out, err = run_in_process(capsys, "--n", "10", "--out", str(tmp_path))
+    assert status == 2 and out == ""
+    assert "No space left on device" in one_error_line(err)
+    names = sorted(p.name for p in tmp_path.iterdir())
+    if stage == "txt":
+        assert names == ["sph_density_n10.txt"]
+        assert (tmp_path / "sph_density_n10.txt").read_text() == "old\n"
+    else:
+        assert names == ["sph_density_n10.txt"]  # the table is whole, the picture never half
+        assert sph.read_results(tmp_path / "sph_density_n10.txt").n == 10
+
+
+def test_ctrl_c_in_process_is_quiet_with_status_130(tmp_path, capsys, monkeypatch):
+    def interrupted(*_args, **_kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "sweep_eta", interrupted)
+    assert run_in_process(capsys, "--out", str(tmp_path)) == (130, "", "")
+
+
+def test_ctrl_c_during_the_write_is_quiet_and_leaves_nothing_half(tmp_path):
+    """A real SIGINT while the table of 3 10^5 rows is being written."""
+    out = tmp_path / "out"
+    child = subprocess.Popen(
+        [sys.executable, "-m", "sph_lib", "--n", "300000", "--eta", "1.2", "--out", "out"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 100
+    while not (out.is_dir() and any(p.name.endswith(".tmp") for p in out.iterdir())):
+        assert child.poll() is None and time.monotonic() < deadline, "the write never started"
+        time.sleep(0.01)
+    child.send_signal(signal.SIGINT)
+    stdout, stderr = child.communicate(timeout=60)
+    assert child.returncode == 130
+    assert stdout == "" and stderr == ""
+    assert list(out.iterdir()) == []  # no table, no picture, no temporary
