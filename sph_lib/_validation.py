@@ -52,6 +52,7 @@ __all__ = [
     "check_allocation",
     "check_mass_per_length",
     "check_resolved",
+    "ndim",
 ]
 
 SCALE_MIN = 1e-100
@@ -83,6 +84,14 @@ def _is_text(value: Any) -> bool:
     return isinstance(value, str | bytes | bytearray | np.str_ | np.bytes_)
 
 
+def ndim(value: Any) -> int:
+    """``numpy.ndim(value)``, or -1 for a ragged nesting numpy cannot make an array of."""
+    try:
+        return int(np.ndim(value))
+    except (ValueError, TypeError):
+        return -1
+
+
 def as_count(value: Any, name: str, minimum: int) -> int:
     """Return ``value`` as an ``int`` of at least ``minimum``, or raise ``ValueError``."""
     if isinstance(value, bool | np.bool_):
@@ -106,7 +115,7 @@ def _as_real_number(value: Any, name: str, rule: str) -> float:
         isinstance(value, bool | np.bool_)
         or _is_text(value)
         or isinstance(value, complex | np.complexfloating)
-        or np.ndim(value) != 0
+        or ndim(value) != 0
         or not isinstance(value, numbers.Real | np.ndarray)
     ):
         kind = "a string" if _is_text(value) else type(value).__name__
@@ -245,7 +254,7 @@ def _check_mass_range(masses: np.ndarray, name: str) -> None:
 
 def as_smoothing_lengths(value: Any, count: int, name: str = "h") -> float | np.ndarray:
     """One smoothing length, or one per particle; every one in [``SCALE_MIN``, ``SCALE_MAX``]."""
-    if np.ndim(value) == 0 and not np.ma.isMaskedArray(value):
+    if ndim(value) == 0 and not np.ma.isMaskedArray(value):
         return as_positive_scalar(value, name)
     array = as_real_array(value, name)
     checked = _per_particle(array, count, name, "value", array <= 0.0, "> 0", "value(s) are not")
@@ -302,10 +311,10 @@ def _per_particle(
 def as_box(value: Any, name: str = "box") -> tuple[float, float]:
     """Return ``value`` as a box (a, b) of two finite positions with a < b."""
     rule = "two numbers (a, b) with a < b"
-    if _is_text(value) or np.ndim(value) != 1 or np.shape(value) != (2,):
+    if _is_text(value) or ndim(value) != 1 or np.shape(value) != (2,):
         raise ValueError(f"{name} must be {rule}, got {_describe(value)}")
-    a, b = (_as_real_number(v, name, rule) for v in value)
-    if not (math.isfinite(a) and math.isfinite(b) and a < b):
+    a, b = (float(v) for v in as_real_array(value, name))
+    if not a < b:
         raise ValueError(f"{name} must be two finite numbers (a, b) with a < b, got ({a!r}, {b!r})")
     if max(abs(a), abs(b)) > POSITION_MAX:
         raise ValueError(f"{name} must lie within +-{POSITION_MAX:g}, got ({a!r}, {b!r})")
@@ -319,7 +328,9 @@ def as_choice(value: Any, name: str, choices: tuple[str, ...]) -> str:
     return value
 
 
-def check_resolved(scale: float, h: float, name: str = "h", told: str = "") -> None:
+def check_resolved(
+    scale: float, h: float, name: str = "h", told: str = "", where: str = "x"
+) -> None:
     """Refuse an ``h`` the positions cannot resolve: ``scale`` (max|x|) > ``RESOLUTION`` h.
 
     Parameters
@@ -332,11 +343,13 @@ def check_resolved(scale: float, h: float, name: str = "h", told: str = "") -> N
         The argument to blame.
     told : str, default ""
         How ``h`` came about, for the message (``"eta = 1.2 gives h = ..."``).
+    where : str, default "x"
+        The arguments that hold the positions (``"x and at"``), named too.
     """
     if scale > RESOLUTION * h:
-        given = told or f"{h!r}"
+        given = told or f"{name} = {h!r}"
         raise ValueError(
-            f"{name} is too small for these positions: {given}, but the positions reach "
+            f"{name} is too small for the positions in {where}: {given}, but they reach "
             f"|x| = {scale:.6g}, more than {RESOLUTION:g} h, where floats cannot resolve the "
             f"kernel; shift the positions towards 0 (the density is translation invariant) "
             f"or use a larger {name}"

@@ -31,6 +31,7 @@ from ._validation import (
     as_smoothing_lengths,
     check_mass_per_length,
     check_resolved,
+    ndim,
 )
 from .kernels import M4, Kernel, ShapeFunction, get_kernel
 from .neighbours import sorted_order, support_reach
@@ -175,13 +176,14 @@ def _check_scales(
     box: Any,
 ) -> None:
     """Refuse an h the positions (with ``at`` and any ghosts) cannot resolve, or tiny m / h."""
-    scale = float(np.max(np.abs(x)))
+    scale, where = float(np.max(np.abs(x))), ["x"]
     if targets is not None:
-        scale = max(scale, float(np.max(np.abs(targets))))
+        scale, where = max(scale, float(np.max(np.abs(targets)))), [*where, "at"]
     if boundary != "open":
         a, b = as_box(box)
         scale = max(scale, abs(2 * a - b), abs(2 * b - a))  # ghosts lie in [2a - b, 2b - a]
-    check_resolved(scale, float(np.min(h)))
+        where.append("box")
+    check_resolved(scale, float(np.min(h)), where=" and ".join(where))
     check_mass_per_length(masses, h)
 
 
@@ -512,12 +514,14 @@ def sweep_eta(
 
 def _as_etas(etas: Any) -> list[float]:
     """One eta or an iterable of them, each checked (the message names ``eta``)."""
-    if np.ndim(etas) == 0 and not _is_text(etas):
+    if np.ma.isMaskedArray(etas):
+        etas = as_real_array(etas, "etas")  # refuses masked entries, by name
+    if ndim(etas) == 0 and not _is_text(etas):
         try:
             iter(etas)
         except TypeError:
             return [as_positive_scalar(etas, "eta")]
-    if _is_text(etas) or np.ndim(etas) > 1:
+    if _is_text(etas) or ndim(etas) not in (0, 1):
         raise ValueError(f"etas must be a number or a list of numbers, got {etas!r}")
     try:
         values = list(etas)
@@ -580,7 +584,7 @@ def edge_zone(x: Any, rho: Any, *, tolerance: float = 1e-9) -> EdgeZone:
     rho = as_real_array(rho, "rho")
     if rho.shape != x.shape:
         raise ValueError(
-            f"rho must hold one density per particle ({x.size}), got shape {rho.shape}"
+            f"rho must hold one density per particle of x ({x.size}), got shape {rho.shape}"
         )
     if np.any(rho < 0):
         raise ValueError(f"rho must be >= 0 (a density), got {float(rho.min())!r}")

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_positions, as_positive_scalar, check_resolved
+from ._validation import _describe, as_positions, as_positive_scalar, check_resolved, ndim
 from .kernels import M4, Kernel, get_kernel
 
 __all__ = [
@@ -183,13 +183,13 @@ def find_neighbours(x: Any, x0: float, h: float, *, kernel: Kernel | str = M4) -
     array([2, 3, 4, 5, 6])
     """
     x = as_positions(x, "x", minimum=1)
-    if np.ndim(x0) != 0:
-        raise ValueError(f"x0 must be a single position, got an array of shape {np.shape(x0)}")
+    if ndim(x0) != 0:
+        raise ValueError(f"x0 must be a single position, got {_describe(x0)}")
     centre = float(as_positions(x0, "x0", minimum=1)[0])
     h = as_positive_scalar(h, "h")
     kernel = get_kernel(kernel)
     scale = max(float(np.max(np.abs(x))), abs(centre))
-    check_resolved(scale, h)
+    check_resolved(scale, h, where="x and x0")
     return np.flatnonzero(within_support(x - centre, support_reach(h, kernel, scale)))
 
 

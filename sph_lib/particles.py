@@ -217,5 +217,5 @@ def smoothing_length(x: Any, eta: float) -> float:
         raise ValueError(
             f"eta does not fit these positions: {told}, outside [{SCALE_MIN:g}, {SCALE_MAX:g}]"
         )
-    check_resolved(float(max(abs(xs[0]), abs(xs[-1]))), h, "eta", told)
+    check_resolved(float(max(abs(xs[0]), abs(xs[-1]))), h, "eta", told, where="x")
     return h

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ._validation import _describe
 from .density import DensitySweep
 
 if TYPE_CHECKING:
@@ -66,7 +67,20 @@ def plot_density_sweep(sweep: DensitySweep, ax: Axes | None = None) -> Axes:
     -------
     matplotlib.axes.Axes
         The axes, with title, labelled axes and a legend.
+
+    Raises
+    ------
+    ValueError
+        If ``sweep`` is not a consistent :class:`~sph_lib.DensitySweep` (as
+        :func:`~sph_lib.write_results` checks it) or ``ax`` is not matplotlib axes.
     """
+    from matplotlib.axes import Axes
+
+    from .io import _checked_sweep
+
+    sweep = _checked_sweep(sweep)
+    if ax is not None and not isinstance(ax, Axes):
+        raise ValueError(f"ax must be matplotlib Axes or None, got {_describe(ax)}")
     if ax is None:
         import matplotlib.pyplot as plt
 

@@ -85,12 +85,18 @@ RANGE = [
     (lambda: sph.smoothing_length([0.0, 1.79e308], 1.2), r"^x must lie within \+-1e\+100"),
     (lambda: sph.smoothing_length(X, 5e-324), r"^eta must be between 1e-100 and 1e\+100"),
     (lambda: sph.smoothing_length([0.0, 1e-200], 1.0), r"^eta does not fit these positions"),
-    (lambda: sph.smoothing_length([1e6, 1e6 + 1e-7], 1.0), r"^eta is too small for these posi"),
+    (
+        lambda: sph.smoothing_length([1e6, 1e6 + 1e-7], 1.0),
+        r"^eta is too small for the positions in x: eta = 1\.0",
+    ),
     (lambda: sph.density([1e6, 1e6 + 1e-7], 1e-7), r"^h is too small .*\|x\| = 1e\+06"),
-    (lambda: sph.density(X, 1e-12, at=[1e3]), r"^h is too small for these positions"),
+    (lambda: sph.density(X, 1e-12, at=[1e3]), r"^h is too small for the positions in x and at"),
     (lambda: sph.density(X, 0.1, at=[1e101]), r"^at must lie within \+-1e\+100"),
-    (lambda: sph.find_neighbours([0.0, 1e13], 0.0, 0.5), r"^h is too small for these positions"),
-    (lambda: sph.neighbour_counts([0.0, 1e13], 0.5), r"^h is too small for these positions"),
+    (
+        lambda: sph.find_neighbours([0.0, 1e13], 0.0, 0.5),
+        r"^h is too small for the positions in x and x0",
+    ),
+    (lambda: sph.neighbour_counts([0.0, 1e13], 0.5), r"^h is too small for the positions in x:"),
     (lambda: sph.sweep_eta(X, [1e-310]), r"^eta must be between 1e-100"),
     (lambda: sph.density(X, 0.1, boundary="mirror", box=(0, 1e101)), r"^box must lie within"),
     (lambda: sph.adaptive_smoothing_lengths(X, np.r_[1e-300, np.ones(9)]), r"^m \(the starting"),
@@ -139,7 +145,7 @@ NAMES = [
     (lambda: sph.sweep_eta(X, [1e-310]), r"^eta must be"),
     (lambda: sph.density_bruteforce([-1e308, 0, 1e308], 0.12), r"^x must lie within"),
     (lambda: sph.density([-1e308, 0, 1e308], 0.12), r"^x must lie within"),
-    (lambda: sph.edge_zone(X, np.ones(3)), r"^rho must hold one density per particle \(10\)"),
+    (lambda: sph.edge_zone(X, np.ones(3)), r"^rho must hold one density per particle of x \(10\)"),
 ]
 
 # class 8: newton_update and edge_zone check their input

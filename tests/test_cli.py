@@ -124,7 +124,7 @@ def one_error_line(err):
     [
         (["--eta", "1e-307"], "argument --eta: must be between 1e-100 and 1e+100, got '1e-307'"),
         (["--eta", "1e101"], "argument --eta: must be between 1e-100 and 1e+100, got '1e101'"),
-        (["--eta", "1e-20"], "eta is too small for these positions: eta = 1e-20 times"),
+        (["--eta", "1e-20"], "eta is too small for the positions in x: eta = 1e-20 times"),
         (["--n", "10" + "0" * 12], "--n = 10000000000000 needs about 2.56 PB of memory, more than"),
         (["--n", "1" + "0" * 400], "needs about 1e308+ bytes of memory"),
     ],

@@ -39,7 +39,8 @@ def test_smoothing_length_matches_its_definition(values, eta):
     np.testing.assert_allclose(sph.nearest_neighbour_distances(x), brute_nearest(x), rtol=0, atol=0)
     expected = eta * brute_nearest(x).mean()
     if expected < 1e-100 or np.max(np.abs(x)) > 1e12 * expected:  # outside the accepted range
-        with pytest.raises(ValueError, match=r"^eta (does not fit|is too small for) these"):
+        refused = r"^eta (does not fit these|is too small for the) positions"
+        with pytest.raises(ValueError, match=refused):
             sph.smoothing_length(x, eta)
         return
     assert sph.smoothing_length(x, eta) == pytest.approx(expected, rel=1e-12)
