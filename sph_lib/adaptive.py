@@ -238,7 +238,7 @@ def adaptive_smoothing_lengths(
         shown = ", ".join(str(int(i if order is None else order[i])) for i in active[:8])
         more = "" if active.size <= 8 else f" and {active.size - 8} more"
         raise ValueError(
-            f"adaptive_smoothing_lengths did not converge for {active.size} particle(s) "
+            f"adaptive_smoothing_lengths did not converge for {active.size} particle(s) of x "
             f"(indices {shown}{more}) in max_iterations={max_iterations}"
         )
     # the density with the final h, for every particle

@@ -36,7 +36,14 @@ from typing import IO, Any
 
 import numpy as np
 
-from ._validation import _describe, as_masses, as_path, as_positive_scalar, as_real_array
+from ._validation import (
+    _describe,
+    as_masses,
+    as_path,
+    as_positive_scalar,
+    as_real_array,
+    ndim,
+)
 from .density import DensitySweep
 from .kernels import Kernel, get_kernel
 
@@ -170,8 +177,8 @@ def _checked_sweep(sweep: Any) -> DensitySweep:
     rho = as_real_array(sweep.rho, "sweep.rho")
     if x.ndim != 1 or x.size < 1:
         raise ValueError(f"sweep.x must be a 1D array of positions, got shape {x.shape}")
-    etas = [as_positive_scalar(e, "sweep.etas") for e in sweep.etas]
-    hs = [as_positive_scalar(h, "sweep.smoothing_lengths") for h in sweep.smoothing_lengths]
+    etas = _positive_values(sweep.etas, "sweep.etas")
+    hs = _positive_values(sweep.smoothing_lengths, "sweep.smoothing_lengths")
     if not etas or len(hs) != len(etas):
         raise ValueError(
             f"sweep must hold one h per eta and at least one eta, got {len(etas)} eta and "
@@ -190,6 +197,12 @@ def _checked_sweep(sweep: Any) -> DensitySweep:
             f"sweep.kernel must be one of the library's kernels, got {_describe(sweep.kernel)}"
         )
     return sweep
+
+
+def _positive_values(values: Any, name: str) -> list[float]:
+    if not isinstance(values, tuple | list | np.ndarray) or ndim(values) != 1:
+        raise ValueError(f"{name} must be a sequence of numbers, got {_describe(values)}")
+    return [as_positive_scalar(v, name) for v in values]
 
 
 def _known_kernels() -> tuple[str, ...]:

@@ -243,7 +243,7 @@ def test_adaptive_h_differs_from_the_exercises_under_jitter():
 
 def test_adaptive_h_errors_name_the_particles():
     x = sph.random_positions(500, seed=1)
-    with pytest.raises(ValueError, match=r"did not converge for \d+ particle\(s\) \(indices \d+"):
+    with pytest.raises(ValueError, match=r"not converge for \d+ particle\(s\) of x \(indices \d+"):
         sph.adaptive_smoothing_lengths(x, 1.0, 1.2, max_iterations=1)
     with pytest.raises(ValueError, match=r"eta must exceed the kernel's self-contribution"):
         sph.adaptive_smoothing_lengths(x, 1.0, 0.5)

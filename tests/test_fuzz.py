@@ -17,13 +17,17 @@ in ``CALLS``; a function whose required parameters have neither fails
 ``test_every_public_callable_has_a_recipe`` with the name to add.
 
 Two tests per function: one over the fixed ``CATALOGUE`` (every value, every argument), one
-drawing with hypothesis. The number of hypothesis examples follows the loaded profile
-(``course``: 60 per function; ``--hypothesis-profile=thorough``: 1000).
+drawing with hypothesis. The number of hypothesis examples follows the loaded profile: a
+quarter of its ``max_examples`` per function (``course``: 15, so the whole file takes a few
+seconds; ``pytest --hypothesis-profile=thorough tests/test_fuzz.py``: 250 per function, and
+1000 for each of the two file tests).
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 import inspect
 import math
 import re
@@ -40,7 +44,6 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
-from matplotlib.figure import Figure
 
 import sph_lib as sph
 
@@ -72,7 +75,6 @@ VALID: dict[str, Callable[[Path], Any]] = {
     "r": lambda _: np.array([0.0, 0.05, 0.15]),
     "dim": lambda _: 1,
     "sweep": lambda _: SWEEP,
-    "ax": lambda _: Figure().add_subplot(),
     "volumes": lambda _: np.full(10, 0.1),
 }
 
@@ -165,8 +167,11 @@ def _callables() -> dict[str, Callable[..., Any]]:
 
 
 CALLABLES = _callables()
+PER_FUNCTION = max(5, settings.default.max_examples // 4)
+"""Hypothesis examples per function: a quarter of the loaded profile's (course: 15)."""
 
 
+@functools.cache
 def _parameters(name: str) -> list[inspect.Parameter]:
     return list(inspect.signature(CALLABLES[name]).parameters.values())
 
@@ -230,18 +235,30 @@ def _short(value: Any) -> str:
     return text if len(text) <= 50 else text[:47] + "..."
 
 
-def judge(name: str, parameter: str, value: Any, tmp: Path) -> str | None:
+def _keep_style(name: str) -> contextlib.AbstractContextManager:
+    """matplotlib's settings restored after a plotting function (they are global)."""
+    plotting = getattr(CALLABLES[name], "__module__", "") == "sph_lib.plotting"
+    return mpl.rc_context() if plotting else contextlib.nullcontext()
+
+
+def judge_call(name: str, tmp: Path) -> str | None:
+    """Call ``name`` with its valid arguments only; return what broke the promise, or None."""
+    return judge(name, None, None, tmp)
+
+
+def judge(name: str, parameter: str | None, value: Any, tmp: Path) -> str | None:
     """Call ``name`` with ``value`` for ``parameter``; return what broke the promise, or None."""
     arguments = _valid_arguments(name, tmp)
-    arguments[parameter] = value
+    if parameter is not None:
+        arguments[parameter] = value
     call = f"{name}({parameter}={_short(value)})"
     try:
         raising = np.errstate(over="raise", divide="raise", invalid="raise")  # underflow is fine
-        with warnings.catch_warnings(), mpl.rc_context(), raising:
+        with warnings.catch_warnings(), _keep_style(name), raising:
             warnings.simplefilter("error")  # a warning on the way is a promise half kept
             result = CALLABLES[name](**arguments)
     except ValueError as error:
-        if not _names(str(error), parameter):
+        if parameter is None or not _names(str(error), parameter):
             return f"{call}: ValueError does not name {parameter!r}: {error}"
         return None
     except Exception as error:  # the promise: a ValueError naming the argument, nothing else
@@ -305,10 +322,16 @@ def _bad_values() -> st.SearchStrategy[Any]:
 
 
 @pytest.mark.parametrize("name", sorted(CALLABLES))
-@settings(suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@settings(
+    max_examples=PER_FUNCTION,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 @given(data=st.data())
 def test_property_fuzz(name, tmp_path, monkeypatch, data):
     monkeypatch.chdir(tmp_path)
+    if not _fuzzed(name):  # nothing to draw: the one call there is must keep the promise
+        assert judge_call(name, tmp_path) is None
+        return
     parameter = data.draw(st.sampled_from(_fuzzed(name)), label="parameter")
     value = data.draw(_bad_values(), label="value")
     problem = judge(name, parameter, value, tmp_path)
@@ -353,6 +376,7 @@ def test_property_write_results_writes_only_what_it_can_read(tmp_path, data):
     value = data.draw(_bad_values())
     sweep = dataclasses.replace(SWEEP, **{field: value})
     path = tmp_path / "w.txt"
+    path.unlink(missing_ok=True)  # the folder is shared by all the examples
     try:
         sph.write_results(path, sweep)
     except ValueError as error:
