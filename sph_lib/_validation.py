@@ -109,6 +109,8 @@ def as_count(value: Any, name: str, minimum: int) -> int:
 
 def _as_real_number(value: Any, name: str, rule: str) -> float:
     """``float(value)`` for a real number (not a bool, string, complex or array)."""
+    if np.ma.isMaskedArray(value):  # a masked constant, or a 0-d masked array
+        value = as_real_array(value, name)
     if isinstance(value, np.ndarray) and value.dtype.kind not in "iuf":
         raise ValueError(f"{name} must be {rule}, got {_describe(value)} (dtype {value.dtype})")
     if (
@@ -254,7 +256,9 @@ def _check_mass_range(masses: np.ndarray, name: str) -> None:
 
 def as_smoothing_lengths(value: Any, count: int, name: str = "h") -> float | np.ndarray:
     """One smoothing length, or one per particle; every one in [``SCALE_MIN``, ``SCALE_MAX``]."""
-    if ndim(value) == 0 and not np.ma.isMaskedArray(value):
+    if np.ma.isMaskedArray(value):
+        value = as_real_array(value, name)  # refuses masked entries
+    if ndim(value) == 0:
         return as_positive_scalar(value, name)
     array = as_real_array(value, name)
     checked = _per_particle(array, count, name, "value", array <= 0.0, "> 0", "value(s) are not")

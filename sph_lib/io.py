@@ -189,8 +189,8 @@ def _checked_sweep(sweep: Any) -> DensitySweep:
             f"sweep.rho must have shape (n, number of eta) = ({x.size}, {len(etas)}), "
             f"got {rho.shape}"
         )
-    if np.ndim(sweep.mass) != 0:
-        raise ValueError(f"sweep.mass must be a single mass, got shape {np.shape(sweep.mass)}")
+    if ndim(sweep.mass) != 0:
+        raise ValueError(f"sweep.mass must be a single mass, got {_describe(sweep.mass)}")
     as_masses(sweep.mass, x.size, "sweep.mass")
     if not isinstance(sweep.kernel, Kernel) or sweep.kernel.name not in _known_kernels():
         raise ValueError(

@@ -137,6 +137,7 @@ CATALOGUE: list[Any] = [
     np.array(["open", "mirror"]),
     np.ma.masked_array([0.1, 0.2], mask=[True, False]),
     np.ma.masked_array([0.1, 0.2]),
+    np.ma.masked,
     {"a": 1},
     np.float32(0.5),
     np.int8(3),
@@ -378,7 +379,9 @@ def test_property_write_results_writes_only_what_it_can_read(tmp_path, data):
     path = tmp_path / "w.txt"
     path.unlink(missing_ok=True)  # the folder is shared by all the examples
     try:
-        sph.write_results(path, sweep)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            sph.write_results(path, sweep)
     except ValueError as error:
         assert re.search(r"\bsweep\b", str(error)), str(error)
         assert not path.exists()

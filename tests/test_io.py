@@ -227,6 +227,7 @@ def test_a_write_killed_with_sigkill_leaves_a_temporary_the_next_write_removes(t
     finally:
         child.send_signal(signal.SIGKILL)
         child.wait()
+        child.stdout.close()
     stale = [p.name for p in tmp_path.iterdir() if p.name != "big.txt"]
     assert len(stale) == 1 and stale[0].startswith(f".big.txt.{child.pid}.")
     assert target.read_text() == "old results\n"  # never half a file
