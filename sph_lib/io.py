@@ -25,6 +25,7 @@ nobody has touched for an hour (a writer on another machine or in another PID na
 from __future__ import annotations
 
 import contextlib
+import io
 import math
 import os
 import re
@@ -355,11 +356,14 @@ def read_results(path: str | os.PathLike[str]) -> DensitySweep:
             f"{source}: line {fields['h'][0]}: header has {len(etas)} eta but {len(hs)} h"
         )
     width = 1 + len(etas)
-    rows = [line for line in lines[body:] if line.split("#")[0].strip()]
     table = np.empty((0, width))
-    if rows:
+    start = 0  # offset of the first table line in text
+    for _ in range(body):
+        start = text.index("\n", start) + 1
+    rows = text[start:]
+    if rows.strip():
         try:
-            table = np.loadtxt(rows, ndmin=2, comments="#")
+            table = np.loadtxt(io.StringIO(rows), ndmin=2, comments="#")
             good = table.shape[1] == width and bool(np.isfinite(table).all())
         except ValueError:
             good = False
