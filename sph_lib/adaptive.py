@@ -108,12 +108,22 @@ def newton_update(h: Any, rho: Any, drho_dh: Any, eta: float, m: Any = 1.0) -> n
             f"h, rho, drho_dh and m must have shapes that broadcast together, got {h.shape}, "
             f"{rho.shape}, {drho_dh.shape} and {m.shape}"
         ) from None
+    return _newton_step(h, rho, drho_dh, eta, m)
+
+
+def _newton_step(
+    h: np.ndarray, rho: np.ndarray, drho_dh: np.ndarray, eta: float, m: float | np.ndarray
+) -> np.ndarray:
+    """:func:`newton_update` on checked input (the solver's inner loop skips the checks).
+
+    On checked input no step is NaN: eta m / h <= 1e300, so f is finite, and f' is finite or
+    +inf (then the step is 0); the clip keeps every step within [0.8 h, 1.2 h].
+    """
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
         target = eta * m / h  # the rho that h stands for
         f = rho - target
         slope = drho_dh + target / h
         step = np.where(slope != 0, h - f / slope, np.where(f > 0, 0.8 * h, 1.2 * h))
-    step = np.where(np.isnan(step), np.where(f > 0, 0.8 * h, 1.2 * h), step)
     return np.clip(step, 0.8 * h, 1.2 * h)
 
 
@@ -190,7 +200,7 @@ def adaptive_smoothing_lengths(
     xs = x if order is None else x[order]
     ms = masses if order is None else masses[order]
     sigma = kernel.normalisation(1)
-    h = smoothing_length(xs, eta) * (ms / ms.mean())
+    h = smoothing_length(xs, eta) * ms / ms.mean()
     as_length_array(h, "m (the starting h_i = eta * mean spacing * m_i / mean(m))")
     check_mass_per_length(ms, h)
 
@@ -216,7 +226,7 @@ def adaptive_smoothing_lengths(
         rho_a = sigma / h_a * sums
         rho[active] = rho_a
         f = rho_a - eta * ms[active] / h_a
-        newton = newton_update(h_a, rho_a, -sigma / h_a**2 * slopes, eta, ms[active])
+        newton = _newton_step(h_a, rho_a, -sigma / h_a**2 * slopes, eta, ms[active])
         # f < 0 means h is too small, f > 0 too large: keep a bracket [low, high] of the root
         low[active] = np.where(f < 0, np.maximum(low[active], h_a), low[active])
         high[active] = np.where(f >= 0, np.minimum(high[active], h_a), high[active])
