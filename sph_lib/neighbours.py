@@ -110,19 +110,22 @@ def support_window(
     first = np.searchsorted(xs, targets - pad, side="left")
     stop = np.searchsorted(xs, targets + pad, side="right")
     top = xs.size - 1
-    # trim from the left while the first position fails the test (equal values fail together)
-    todo = np.flatnonzero(first < stop)
+    # trim from the left while the first position fails the test (equal values fail together);
+    # the first pass looks at every window, the few that fail are followed one by one
+    todo = np.flatnonzero(
+        (first < stop) & ~within_support(xs[np.minimum(first, top)] - targets, reach)
+    )
     while todo.size:
-        fails = ~within_support(xs[first[todo]] - targets[todo], reach)
-        todo = todo[fails]
         first[todo] = np.searchsorted(xs, xs[first[todo]], side="right")
         todo = todo[first[todo] < stop[todo]]
-    todo = np.flatnonzero(first < stop)
+        todo = todo[~within_support(xs[first[todo]] - targets[todo], reach)]
+    todo = np.flatnonzero(
+        (first < stop) & ~within_support(xs[np.maximum(stop - 1, 0)] - targets, reach)
+    )
     while todo.size:
-        fails = ~within_support(xs[np.minimum(stop[todo] - 1, top)] - targets[todo], reach)
-        todo = todo[fails]
         stop[todo] = np.searchsorted(xs, xs[stop[todo] - 1], side="left")
         todo = todo[first[todo] < stop[todo]]
+        todo = todo[~within_support(xs[stop[todo] - 1] - targets[todo], reach)]
     return first, np.maximum(stop, first)
 
 
