@@ -75,7 +75,6 @@ VALID: dict[str, Callable[[Path], Any]] = {
     "r": lambda _: np.array([0.0, 0.05, 0.15]),
     "dim": lambda _: 1,
     "sweep": lambda _: SWEEP,
-    "volumes": lambda _: np.full(10, 0.1),
 }
 
 # Rows for the functions a parameter name does not describe: valid arguments that differ from
