@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ._validation import _describe
 from .density import DensitySweep
 
 if TYPE_CHECKING:
@@ -87,8 +88,17 @@ def plot_density_sweep(
     Raises
     ------
     ValueError
-        If ``edge_zoom`` is not in (0, 1].
+        If ``edge_zoom`` is not in (0, 1], ``sweep`` is not a consistent
+        :class:`~sph_lib.DensitySweep` (as :func:`~sph_lib.write_results` checks it) or
+        ``ax`` is not matplotlib axes.
     """
+    from matplotlib.axes import Axes
+
+    from .io import _checked_sweep
+
+    sweep = _checked_sweep(sweep)
+    if ax is not None and not isinstance(ax, Axes):
+        raise ValueError(f"ax must be matplotlib Axes or None, got {_describe(ax)}")
     if edge_zoom is not None and not 0.0 < edge_zoom <= 1.0:
         raise ValueError(f"edge_zoom must be in (0, 1], got {edge_zoom!r}")
     if ax is None:
