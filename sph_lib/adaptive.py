@@ -25,9 +25,10 @@ from typing import Any
 import numpy as np
 
 from ._validation import as_box, as_count, as_masses, as_positions, as_positive_scalar
-from .density import _as_boundary, _sums_at_points, _with_ghosts
+from .density import _as_boundary, _with_ghosts, density
 from .kernels import M4, Kernel, get_kernel
 from .neighbours import sorted_order, support_reach
+from .pairs import BLOCK, Term, pair_sums
 from .particles import smoothing_length
 
 __all__ = ["AdaptiveSmoothing", "adaptive_smoothing_lengths", "newton_update"]
@@ -85,6 +86,34 @@ def newton_update(h: Any, rho: Any, drho_dh: Any, eta: float, m: Any = 1.0) -> n
     return np.clip(step, 0.8 * h, 1.2 * h)
 
 
+def _safeguarded_step(
+    h: np.ndarray,
+    rho: np.ndarray,
+    drho_dh: np.ndarray,
+    eta: float,
+    m: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+    tolerance: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One safeguarded Newton step: the new h, the updated bracket [low, high], converged or not."""
+    f = rho - eta * m / h
+    newton = newton_update(h, rho, drho_dh, eta, m)
+    # f < 0 means h is too small, f > 0 too large: keep a bracket [low, high] of the root
+    low = np.where(f < 0, np.maximum(low, h), low)
+    high = np.where(f >= 0, np.minimum(high, h), high)
+    # f < 0 at tiny h (self term below eta) and f > 0 at large h, so the sign of f says
+    # which way the root lies: take the Newton step only when it goes that way, else the
+    # largest allowed step that way; once the root is bracketed, bisect if Newton leaves it
+    towards = np.where(f > 0, 0.8 * h, 1.2 * h)
+    right_way = np.sign(newton - h) == -np.sign(f)
+    new = np.where(right_way, newton, towards)
+    bracketed = np.isfinite(high) & (low > 0)
+    outside = bracketed & ~((new > low) & (new < high))
+    new = np.where(outside, 0.5 * (low + high), new)
+    return new, low, high, np.abs(new - h) < tolerance * h
+
+
 def adaptive_smoothing_lengths(
     x: Any,
     m: Any = 1.0,
@@ -98,8 +127,9 @@ def adaptive_smoothing_lengths(
 ) -> AdaptiveSmoothing:
     """Solve :math:`h_i = \\eta m_i / \\rho_i`, :math:`\\rho_i = \\sum_j m_j W(r_{ij}, h_i)` in 1D.
 
-    Starts from the exercise's h (eta times the mean nearest-neighbour distance, scaled by the
-    particle's mass relative to the mean) and iterates Newton-Raphson for all particles at once.
+    Starts from :math:`h_i = \\eta m_i / \\rho_i`, with :math:`\\rho_i` the density at the
+    exercise's h (eta times the mean nearest-neighbour distance), and iterates Newton-Raphson
+    for all particles at once.
 
     Parameters
     ----------
@@ -158,7 +188,12 @@ def adaptive_smoothing_lengths(
     xs = x if order is None else x[order]
     ms = masses if order is None else masses[order]
     sigma = kernel.normalisation(1)
-    h = smoothing_length(xs, eta) * ms / ms.mean()
+    # start from h_i = eta m_i / rho_i with rho_i the density at the exercise's one h: one cheap
+    # pass (one kernel value per pair) that puts most particles a Newton step from the root
+    h_exercise = smoothing_length(xs, eta)
+    if boundary != "open":
+        h_exercise = min(h_exercise, (box[1] - box[0]) / kernel.support)
+    h = eta * ms / density(xs, h_exercise, ms, kernel=kernel, boundary=boundary, box=box)
 
     def slope_shape(q: np.ndarray) -> np.ndarray:  # d w + q w'(q), d = 1
         return kernel.shape(q) + q * kernel.shape_derivative(q)
@@ -166,37 +201,32 @@ def adaptive_smoothing_lengths(
     active = np.arange(xs.size)
     low, high = np.zeros_like(h), np.full_like(h, np.inf)
     iterations = 0
-    rho = np.empty_like(xs)
+    terms = (Term(kernel.shape), Term(slope_shape))
     for iterations in range(1, max_iterations + 1):  # noqa: B007 - reported below
-        # ghosts for the largest h a step can reach
-        sources, source_masses, _ = _with_ghosts(
-            xs, ms, 1.2 * kernel.support * float(h.max()), boundary, box
-        )
-        scale = float(np.max(np.abs(sources)))
+        # ghosts for the largest h a step can reach; they carry their originals' h
+        ghost_reach = 1.2 * kernel.support * float(h.max())
+        sources, source_masses, real = _with_ghosts(xs, ms, ghost_reach, boundary, box)
+        _, source_h, _ = _with_ghosts(xs, h, ghost_reach, boundary, box)
+        reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
         h_a = h[active]
-        reach = support_reach(h_a, kernel, scale)
-        targets = xs[active]
-        sums, slopes = _sums_at_points(
-            sources, source_masses, targets, 1.0 / h_a, (kernel.shape, slope_shape), reach
-        )
-        rho_a = sigma / h_a * sums
-        rho[active] = rho_a
-        f = rho_a - eta * ms[active] / h_a
-        newton = newton_update(h_a, rho_a, -sigma / h_a**2 * slopes, eta, ms[active])
-        # f < 0 means h is too small, f > 0 too large: keep a bracket [low, high] of the root
-        low[active] = np.where(f < 0, np.maximum(low[active], h_a), low[active])
-        high[active] = np.where(f >= 0, np.minimum(high[active], h_a), high[active])
-        # f < 0 at tiny h (self term below eta) and f > 0 at large h, so the sign of f says
-        # which way the root lies: take the Newton step only when it goes that way, else the
-        # largest allowed step that way; once the root is bracketed, bisect if Newton leaves it
-        towards = np.where(f > 0, 0.8 * h_a, 1.2 * h_a)
-        right_way = np.sign(newton - h_a) == -np.sign(f)
-        new = np.where(right_way, newton, towards)
-        bracketed = np.isfinite(high[active]) & (low[active] > 0)
-        outside = bracketed & ~((new > low[active]) & (new < high[active]))
-        new = np.where(outside, 0.5 * (low[active] + high[active]), new)
-        done = np.abs(new - h_a) < tolerance * h_a
-        h[active] = new
+        targets = real if active.size == xs.size else active + real.start
+        sums, slopes = pair_sums(
+            sources, source_masses[np.newaxis], 1.0 / source_h, reach, terms, targets
+        )[:, targets]
+        done = np.empty(active.size, dtype=bool)
+        for start in range(0, active.size, BLOCK):  # in blocks: the temporaries stay in cache
+            part, chunk = slice(start, start + BLOCK), active[start : start + BLOCK]
+            h_c = h_a[part]
+            h[chunk], low[chunk], high[chunk], done[part] = _safeguarded_step(
+                h_c,
+                sigma / h_c * sums[part],
+                -sigma / h_c**2 * slopes[part],
+                eta,
+                ms[chunk],
+                low[chunk],
+                high[chunk],
+                tolerance,
+            )
         active = active[~done]
         if active.size == 0:
             break
@@ -208,9 +238,13 @@ def adaptive_smoothing_lengths(
             f"(indices {shown}{more}) in max_iterations={max_iterations}"
         )
     # the density with the final h, for every particle
-    sources, source_masses, _ = _with_ghosts(xs, ms, kernel.support * float(h.max()), boundary, box)
-    reach = support_reach(h, kernel, float(np.max(np.abs(sources))))
-    rho = sigma / h * _sums_at_points(sources, source_masses, xs, 1.0 / h, kernel.shape, reach)
+    ghost_reach = kernel.support * float(h.max())
+    sources, source_masses, real = _with_ghosts(xs, ms, ghost_reach, boundary, box)
+    _, source_h, _ = _with_ghosts(xs, h, ghost_reach, boundary, box)
+    reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
+    rho = sigma / h * pair_sums(
+        sources, source_masses[np.newaxis], 1.0 / source_h, reach, terms[:1], real
+    )[0, real]
     if order is not None:
         h_out, rho_out = np.empty_like(h), np.empty_like(rho)
         h_out[order], rho_out[order] = h, rho

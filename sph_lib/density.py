@@ -29,6 +29,7 @@ from ._validation import (
 )
 from .kernels import M4, Kernel, ShapeFunction, get_kernel
 from .neighbours import sorted_order, support_reach
+from .pairs import BLOCK, Term, pair_sums
 from .particles import smoothing_length
 
 __all__ = [
@@ -44,10 +45,6 @@ __all__ = [
 
 BOUNDARIES = ("open", "mirror", "periodic")
 """Boundary treatments of :func:`density`: none, ghosts mirrored at the walls, or wrapped."""
-
-BLOCK = 1 << 15
-"""Particles per block: the temporaries of one block (256 KiB each) stay in the CPU cache."""
-
 
 def density(
     x: Any,
@@ -129,8 +126,9 @@ def density(
     xs = x if order is None else x[order]
     ms = masses if np.ndim(masses) == 0 or order is None else masses[order]
     hs = h[order] if per_particle and order is not None else h
+    box = as_box(box)
     sources, source_masses, real = _with_ghosts(
-        xs, ms, kernel.support * float(np.max(hs)), boundary, as_box(box)
+        xs, ms, kernel.support * float(np.max(hs)), boundary, box
     )
     sigma = kernel.normalisation(1)
     scale = float(np.max(np.abs(sources)))
@@ -141,14 +139,10 @@ def density(
         sums = _sums_at_points(sources, source_masses, targets, 1.0 / h, kernel.shape, reach)
         return (sigma / h) * sums
     if per_particle:
-        reach = support_reach(hs, kernel, scale)
-        sums = (sigma / hs) * _sums_at_points(
-            sources, source_masses, xs, 1.0 / hs, kernel.shape, reach
-        )
+        _, source_h, _ = _with_ghosts(xs, hs, kernel.support * float(np.max(hs)), boundary, box)
+        sums = (sigma / hs) * _kernel_sums(sources, source_masses, source_h, kernel, scale)[real]
     else:
-        reach = support_reach(h, kernel, scale)
-        pair_sums = _sums_at_particles(sources, source_masses, 1.0 / h, kernel.shape, reach)
-        sums = (sigma / h) * pair_sums[real]
+        sums = (sigma / h) * _kernel_sums(sources, source_masses, h, kernel, scale)[real]
     if order is None:
         return sums
     rho = np.empty_like(sums)
@@ -204,50 +198,21 @@ def _with_ghosts(
     return sources, masses, slice(ghosts[0].size, ghosts[0].size + xs.size)
 
 
-def _sums_at_particles(
-    xs: np.ndarray, ms: float | np.ndarray, inv_h: float, shape: ShapeFunction, reach: float
+def _kernel_sums(
+    sources: np.ndarray,
+    masses: float | np.ndarray,
+    h: float | np.ndarray,
+    kernel: Kernel,
+    scale: float,
 ) -> np.ndarray:
-    """sum_j m_j w(|x_i - x_j| / h) for sorted ``xs``, by offsets k in sorted order."""
-    n = xs.size
-    scalar_mass = np.ndim(ms) == 0
-    w_self = float(shape(np.zeros(1))[0])
-    sums = np.full(n, w_self) if scalar_mass else w_self * ms
+    """sum_j m_j w(|x_i - x_j| / h) at every source i, by the pair walk of :mod:`.pairs`.
 
-    for start in range(0, n, BLOCK):
-        stop = min(start + BLOCK, n)
-        active: np.ndarray | None = None  # switches to an index list once few pairs remain
-        for k in range(1, n - start):
-            if active is None:
-                end = min(stop, n - k)
-                gap = xs[start + k : end + k] - xs[start:end]
-                inside = gap <= reach
-                n_inside = int(np.count_nonzero(inside))
-                if n_inside == 0:
-                    break
-                w = shape(gap * inv_h)  # zero for pairs beyond the support
-                if scalar_mass:
-                    sums[start:end] += w
-                    sums[start + k : end + k] += w
-                else:
-                    sums[start:end] += ms[start + k : end + k] * w
-                    sums[start + k : end + k] += ms[start:end] * w
-                if 2 * n_inside < end - start:
-                    active = start + np.flatnonzero(inside)
-            else:
-                active = active[active + k < n]
-                gap = xs[active + k] - xs[active]
-                keep = gap <= reach
-                active = active[keep]
-                if active.size == 0:
-                    break
-                w = shape(gap[keep] * inv_h)
-                if scalar_mass:
-                    sums[active] += w  # indices are distinct for one k, so += is exact
-                    sums[active + k] += w
-                else:
-                    sums[active] += ms[active + k] * w
-                    sums[active + k] += ms[active] * w
-    return sums * ms if scalar_mass else sums
+    ``h`` is one value, or one per source (gather form, the ghosts carrying their originals').
+    """
+    reach = support_reach(h, kernel, scale)
+    weights = None if np.ndim(masses) == 0 else np.asarray(masses)[np.newaxis]
+    sums = pair_sums(sources, weights, 1.0 / h, reach, (Term(kernel.shape),))[0]
+    return sums * masses if weights is None else sums
 
 
 def _sums_at_points(

@@ -123,11 +123,6 @@ class Kernel:
         return (sigma / h**dim) * self.shape(q)
 
 
-def _cube(t: np.ndarray) -> np.ndarray:
-    """``t**3`` by two multiplications (numpy has no fast path for the power 3)."""
-    return t * t * t
-
-
 def _m4_shape(q: np.ndarray) -> np.ndarray:
     """M4 shape written as truncated powers: 1/4 (2 - q)_+^3 - (1 - q)_+^3.
 
@@ -137,7 +132,13 @@ def _m4_shape(q: np.ndarray) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     outer = np.maximum(2.0 - q, 0.0)
     inner = np.maximum(1.0 - q, 0.0)
-    return 0.25 * _cube(outer) - _cube(inner)
+    w = outer * outer  # in place from here on: the walks call this on blocks of 10^4 values,
+    w *= outer  # where every fresh temporary costs as much as the arithmetic
+    w *= 0.25
+    inner_cube = inner * inner
+    inner_cube *= inner
+    w -= inner_cube
+    return w
 
 
 def _m4_shape_derivative(q: np.ndarray) -> np.ndarray:
