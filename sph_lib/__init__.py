@@ -13,7 +13,8 @@ The exercise (Theoretical and Computational Star Formation, exercise 2) in libra
 Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "periodic")``),
 :func:`shepard_density`, the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`,
 :data:`GAUSSIAN`, disordered particles (:func:`jittered_positions`, :func:`random_positions`)
-and per-particle smoothing lengths (:func:`adaptive_smoothing_lengths`).
+per-particle smoothing lengths (:func:`adaptive_smoothing_lengths`), and the SPH estimate of any
+field and of its gradient (:func:`interpolate`, :func:`gradient`, :func:`equal_mass_positions`).
 """
 
 from .adaptive import AdaptiveSmoothing, adaptive_smoothing_lengths, newton_update
@@ -27,6 +28,7 @@ from .density import (
     shepard_density,
     sweep_eta,
 )
+from .interpolation import CORRECTIONS, GRADIENT_FORMS, gradient, interpolate
 from .io import read_results, write_results
 from .kernels import (
     GAUSSIAN,
@@ -43,6 +45,7 @@ from .kernels import (
 )
 from .neighbours import find_neighbours, neighbour_counts
 from .particles import (
+    equal_mass_positions,
     jittered_positions,
     nearest_neighbour_distances,
     random_positions,
@@ -55,7 +58,9 @@ __version__ = "0.1.0"
 
 __all__ = [
     "BOUNDARIES",
+    "CORRECTIONS",
     "GAUSSIAN",
+    "GRADIENT_FORMS",
     "KERNELS",
     "M4",
     "M5",
@@ -72,8 +77,11 @@ __all__ = [
     "density",
     "density_bruteforce",
     "edge_zone",
+    "equal_mass_positions",
     "find_neighbours",
     "get_kernel",
+    "gradient",
+    "interpolate",
     "jittered_positions",
     "kernel_width",
     "matched_eta",

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from ._validation import as_count, as_positions, as_positive_scalar
+from ._validation import as_box, as_count, as_positions, as_positive_scalar
 
 __all__ = [
+    "equal_mass_positions",
     "jittered_positions",
     "nearest_neighbour_distances",
     "random_positions",
@@ -115,6 +117,88 @@ def random_positions(n: int, seed: int) -> np.ndarray:
     n = as_count(n, "n", minimum=2)
     rng = np.random.default_rng(as_count(seed, "seed", minimum=0))
     return np.sort(1.0 - rng.random(n))  # random() is in [0, 1): 1 - it is in (0, 1]
+
+
+_GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(8)
+_CELLS = 4096
+"""Cells of the table of the cumulative mass; each is integrated by 8-point Gauss-Legendre."""
+
+
+def equal_mass_positions(
+    density_profile: Callable[[np.ndarray], Any], n: int, box: Any = (0.0, 1.0)
+) -> np.ndarray:
+    """n particles of equal mass whose density follows ``density_profile`` in ``box``.
+
+    The cumulative mass :math:`M(x) = \\int_a^x \\rho(x')\\,dx'` is inverted at the
+    cell centres of the mass: :math:`M(x_i) = (i + 1/2) M(b) / n`, the way SPH sets up a
+    non-uniform medium. For a constant profile this is :func:`uniform_positions`. Each particle
+    then carries the mass :math:`M(b) / n`. M is tabulated on 4096 cells (8-point
+    Gauss-Legendre each), then each position is refined by Newton steps on
+    :math:`M(x) - M_i` inside its cell, to round-off.
+
+    Parameters
+    ----------
+    density_profile : callable
+        :math:`\\rho(x)`, vectorised over a numpy array, finite and > 0 in the box.
+    n : int
+        Number of particles, >= 2.
+    box : tuple of float, default (0.0, 1.0)
+        The interval (a, b).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``n`` positions, ascending, inside (a, b).
+
+    Raises
+    ------
+    ValueError
+        If ``density_profile`` is not callable, returns the wrong shape, a value that is not
+        finite or not > 0; if ``n`` is not an integer >= 2; if ``box`` is not (a, b), a < b.
+
+    Examples
+    --------
+    >>> x = equal_mass_positions(lambda x: 1.0 + 0 * x, 4)
+    >>> [round(float(v), 12) for v in x]
+    [0.125, 0.375, 0.625, 0.875]
+    """
+    if not callable(density_profile):
+        raise ValueError(f"density_profile must be a callable rho(x), got {density_profile!r}")
+    n = as_count(n, "n", minimum=2)
+    a, b = as_box(box)
+
+    def profile(points: np.ndarray) -> np.ndarray:
+        values = np.asarray(density_profile(points), dtype=float)
+        if values.shape != points.shape:
+            raise ValueError(
+                f"density_profile must return one value per point (shape {points.shape}), "
+                f"got shape {values.shape}"
+            )
+        bad = ~(np.isfinite(values) & (values > 0))
+        if bad.any():
+            first = int(np.flatnonzero(bad.ravel())[0])
+            raise ValueError(
+                f"density_profile must be finite and > 0 in box ({a!r}, {b!r}), got "
+                f"{float(values.ravel()[first])!r} at x = {float(points.ravel()[first])!r}"
+            )
+        return values
+
+    def mass_between(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+        half = 0.5 * (right - left)
+        nodes = (0.5 * (left + right))[:, np.newaxis] + half[:, np.newaxis] * _GAUSS_NODES
+        return half * (profile(nodes) @ _GAUSS_WEIGHTS)
+
+    edges = np.linspace(a, b, _CELLS + 1)
+    cumulative = np.concatenate([[0.0], np.cumsum(mass_between(edges[:-1], edges[1:]))])
+    wanted = (np.arange(n) + 0.5) * (cumulative[-1] / n)
+    cell = np.clip(np.searchsorted(cumulative, wanted, side="right") - 1, 0, _CELLS - 1)
+    left, right = edges[cell], edges[cell + 1]
+    inside = (wanted - cumulative[cell]) / (cumulative[cell + 1] - cumulative[cell])
+    x = left + inside * (right - left)  # linear in the cell, then Newton on M(x) = wanted
+    for _ in range(4):
+        residual = cumulative[cell] + mass_between(left, x) - wanted
+        x = np.clip(x - residual / profile(x), left, right)
+    return x
 
 
 def nearest_neighbour_distances(x: Any) -> np.ndarray:

@@ -1,0 +1,342 @@
+"""SPH interpolation of any field and of its gradient (lesson 09).
+
+The density sum is one case of a general rule. Any field A is first smoothed by the kernel,
+
+.. math::
+
+    \\langle A \\rangle(x) = \\int A(x') W(x - x', h)\\, dx',                      \\tag{9.1}
+
+and the integral is then replaced by a sum over particles of volume :math:`V_j = m_j / \\rho_j`,
+
+.. math::
+
+    A_i \\approx \\sum_j \\frac{m_j}{\\rho_j} A_j W(x_i - x_j, h).                \\tag{9.2}
+
+With A = rho this is the density sum, equation (1) of the exercise. The gradient moves onto
+the kernel, :math:`\\partial W_{ij} / \\partial x_i = (\\sigma / h^2)\\, w'(q_{ij})\\,
+\\mathrm{sign}(x_i - x_j)`, in one of the forms a student meets:
+
+.. math::
+
+    \\text{plain:}\\quad (\\partial_x A)_i = \\sum_j V_j A_j \\partial_i W_{ij}      \\tag{9.3}
+
+    \\text{difference:}\\quad (\\partial_x A)_i = \\sum_j V_j (A_j - A_i) \\partial_i W_{ij}
+    \\tag{9.4}
+
+    \\text{symmetric:}\\quad (\\partial_x A)_i = \\rho_i \\sum_j m_j
+    \\left(\\frac{A_i}{\\rho_i^2} + \\frac{A_j}{\\rho_j^2}\\right) \\partial_i W_{ij}  \\tag{9.5}
+
+    \\text{linear:}\\quad (\\partial_x A)_i = \\frac{\\sum_j V_j (A_j - A_i) \\partial_i W_{ij}}
+    {\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}}                                     \\tag{9.6}
+
+(9.4) is exact for a constant field, (9.6) for a linear one as well, at any particle
+positions and at an open edge; (9.5) is the form of the momentum equation, whose pair forces
+are equal and opposite. All sums use the pair walks of :mod:`sph_lib.pairs`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ._validation import as_box, as_masses, as_positions, as_smoothing_lengths
+from .density import _as_boundary, _sums_at_points, _with_ghosts, density
+from .kernels import M4, Kernel, get_kernel
+from .neighbours import sorted_order, support_reach
+from .pairs import Term, pair_sums
+
+__all__ = ["CORRECTIONS", "GRADIENT_FORMS", "gradient", "interpolate"]
+
+GRADIENT_FORMS = ("plain", "difference", "symmetric", "linear")
+"""The forms of :func:`gradient`: equations (9.3) to (9.6)."""
+
+CORRECTIONS = ("none", "shepard", "linear")
+"""Corrections of :func:`interpolate`: none, zeroth moment (Shepard), first moment (linear)."""
+
+
+def _as_field(value: Any, count: int, name: str = "A") -> np.ndarray:
+    """One finite value of the field per particle."""
+    values = as_positions(value, name, minimum=0)
+    if values.size != count:
+        raise ValueError(
+            f"{name} must hold one value per particle ({count}), got {values.size}"
+        )
+    return values
+
+
+def _as_choice(value: Any, choices: Sequence[str], name: str) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+    return value
+
+
+def _prepare(
+    x: Any, h: Any, A: Any, m: Any, rho: Any, kernel: Kernel | str, boundary: str, box: Any
+) -> tuple[np.ndarray, float | np.ndarray, np.ndarray, np.ndarray, np.ndarray, Kernel]:
+    """The inputs checked as :func:`~sph_lib.density` checks them, masses and rho per particle."""
+    x = as_positions(x, "x", minimum=1)
+    h = as_smoothing_lengths(h, x.size)
+    masses = np.broadcast_to(as_masses(m, x.size), x.shape).astype(float)
+    field = _as_field(A, x.size)
+    kernel = get_kernel(kernel)
+    _as_boundary(boundary)
+    as_box(box)
+    if rho is None:
+        rho = density(x, h, masses, kernel=kernel, boundary=boundary, box=box)
+    else:
+        rho = np.broadcast_to(as_smoothing_lengths(rho, x.size, "rho"), x.shape)
+    if np.any(rho <= 0):
+        raise ValueError("rho must be > 0 at every particle (the volumes are m / rho), got 0")
+    return x, h, field, masses, rho, kernel
+
+
+def _particle_sums(
+    x: np.ndarray,
+    h: float | np.ndarray,
+    rows: np.ndarray,
+    terms: Sequence[Term],
+    kernel: Kernel,
+    boundary: str,
+    box: Any,
+) -> np.ndarray:
+    """The sums of ``terms`` (weights ``rows``, one column per particle) at every particle.
+
+    The particles are sorted, ghosts added for ``boundary`` (carrying the weights, and the h,
+    of their originals) and the sums returned in the order of ``x``, shape (terms, particles).
+    """
+    order = sorted_order(x)
+    xs = x if order is None else x[order]
+    rows_s = rows if order is None else rows[:, order]
+    hs = h if np.ndim(h) == 0 or order is None else h[order]
+    ghost_reach = kernel.support * float(np.max(hs))
+    sources, index, real = _with_ghosts(
+        xs, np.arange(xs.size, dtype=float), ghost_reach, boundary, as_box(box)
+    )
+    index = np.asarray(index, dtype=np.intp)
+    source_h = hs if np.ndim(hs) == 0 else hs[index]
+    reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
+    targets = None if np.ndim(hs) == 0 else real
+    sums = pair_sums(sources, rows_s[:, index], 1.0 / source_h, reach, terms, targets)[:, real]
+    if order is None:
+        return sums
+    out = np.empty_like(sums)
+    out[:, order] = sums
+    return out
+
+
+def _shapes(kernel: Kernel) -> dict[str, Any]:
+    """f(q) of the sums: w, q w, q^2 w, w' and q w'."""
+    w, dw = kernel.shape, kernel.shape_derivative
+    return {
+        "w": w,
+        "qw": lambda q: q * w(q),
+        "qqw": lambda q: q * q * w(q),
+        "dw": dw,
+        "qdw": lambda q: q * dw(q),
+    }
+
+
+def interpolate(
+    x: Any,
+    h: Any,
+    A: Any,
+    m: Any = 1.0,
+    rho: Any = None,
+    *,
+    kernel: Kernel | str = M4,
+    at: Any = None,
+    boundary: str = "open",
+    box: Any = (0.0, 1.0),
+    correction: str = "none",
+) -> np.ndarray:
+    """SPH estimate of the field A: :math:`\\sum_j (m_j / \\rho_j) A_j W(x - x_j, h)` (9.2).
+
+    With ``correction="shepard"`` the sum is divided by the partition of unity
+    :math:`\\sum_j V_j W_{ij}` (exact for a constant field); with ``"linear"`` the weights
+    :math:`V_j W_{ij}` are corrected with the first two moments so that a linear field is
+    reproduced exactly, also at an open edge:
+    :math:`A_i = (M_2 S_0 - M_1 S_1) / (M_0 M_2 - M_1^2)`, with
+    :math:`M_k = \\sum_j V_j u_{ij}^k W_{ij}`, :math:`S_k = \\sum_j V_j A_j u_{ij}^k W_{ij}`,
+    :math:`u_{ij} = (x_j - x_i) / h` (Shepard's value for a particle with no neighbour).
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, in any order.
+    h : float or array_like
+        Smoothing length, > 0, or one per particle (gather form, :math:`W(r_{ij}, h_i)`).
+    A : array_like
+        The field at the particles, one finite value each.
+    m : float or array_like, default 1.0
+        Masses, >= 0.
+    rho : float or array_like, optional
+        Densities at the particles, > 0, for the volumes :math:`m_j / \\rho_j`; by default
+        :func:`~sph_lib.density` with the same h, kernel and boundary.
+    kernel : Kernel or str, default M4
+        Smoothing kernel.
+    at : array_like, optional
+        Points at which to evaluate the estimate instead of at the particles (one h only;
+        corrections "none" and "shepard").
+    boundary : {"open", "mirror", "periodic"}, default "open"
+        Walls as in :func:`~sph_lib.density`; ghosts carry the field of their originals.
+    box : tuple of float, default (0.0, 1.0)
+        The walls, for "mirror" and "periodic".
+    correction : {"none", "shepard", "linear"}, default "none"
+        Which moments of the weights are corrected.
+
+    Returns
+    -------
+    numpy.ndarray
+        The estimate at each particle, in the order of ``x``, or at each point of ``at``.
+
+    Raises
+    ------
+    ValueError
+        On the bad input of :func:`~sph_lib.density`, if ``A`` or ``rho`` has the wrong length
+        or a non-finite value, ``rho`` is not > 0, or ``correction`` is unknown.
+
+    Examples
+    --------
+    >>> from sph_lib import smoothing_length, uniform_positions
+    >>> x = uniform_positions(100)
+    >>> a = interpolate(x, smoothing_length(x, 2.0), 3.0 * x, boundary="periodic")
+    >>> round(float(a[50]), 12) == round(3.0 * float(x[50]), 12)
+    True
+    """
+    x, h, field, masses, rho, kernel = _prepare(x, h, A, m, rho, kernel, boundary, box)
+    correction = _as_choice(correction, CORRECTIONS, "correction")
+    volumes = masses / rho
+    rows = np.stack([volumes * field, volumes])
+    f = _shapes(kernel)
+    sigma = kernel.normalisation(1)
+    if at is not None:
+        if np.ndim(h) != 0:
+            raise ValueError("h must be a single smoothing length when at= is given, got an array")
+        if correction == "linear":
+            raise ValueError('correction="linear" is computed at the particles only, not at=')
+        targets = as_positions(at, "at", minimum=1)
+        order = sorted_order(x)
+        xs = x if order is None else x[order]
+        rows_s = rows if order is None else rows[:, order]
+        sources, index, _ = _with_ghosts(
+            xs, np.arange(xs.size, dtype=float), kernel.support * h, boundary, as_box(box)
+        )
+        index = np.asarray(index, dtype=np.intp)
+        scale = max(float(np.max(np.abs(sources))), float(np.max(np.abs(targets))))
+        reach = support_reach(h, kernel, scale)
+        s0, m0 = (
+            _sums_at_points(sources, rows_s[r, index], targets, 1.0 / h, f["w"], reach)
+            for r in (0, 1)
+        )
+        return s0 / m0 if correction == "shepard" else (sigma / h) * s0
+    if correction == "none":
+        (s0,) = _particle_sums(x, h, rows, (Term(f["w"], False, 0),), kernel, boundary, box)
+        return (sigma / h) * s0
+    if correction == "shepard":
+        terms = (Term(f["w"], False, 0), Term(f["w"], False, 1))
+        s0, m0 = _particle_sums(x, h, rows, terms, kernel, boundary, box)
+        return s0 / m0
+    terms = (
+        Term(f["w"], False, 0),
+        Term(f["qw"], True, 0),
+        Term(f["w"], False, 1),
+        Term(f["qw"], True, 1),
+        Term(f["qqw"], False, 1),
+    )
+    s0, s1, m0, m1, m2 = _particle_sums(x, h, rows, terms, kernel, boundary, box)
+    s1, m1 = -s1, -m1  # the odd sums carry sign(x_i - x_j); u_ij = (x_j - x_i) / h
+    determinant = m0 * m2 - m1 * m1  # 0 for a particle with no neighbour: Shepard there
+    linear = np.divide(m2 * s0 - m1 * s1, determinant, out=np.zeros_like(s0), where=determinant > 0)
+    return np.where(determinant > 0, linear, s0 / m0)
+
+
+def gradient(
+    x: Any,
+    h: Any,
+    A: Any,
+    m: Any = 1.0,
+    rho: Any = None,
+    *,
+    form: str = "difference",
+    kernel: Kernel | str = M4,
+    boundary: str = "open",
+    box: Any = (0.0, 1.0),
+) -> np.ndarray:
+    """SPH estimate of dA/dx at the particles, in one of the forms (9.3) to (9.6).
+
+    ``"plain"`` differentiates (9.2) as it stands; ``"difference"`` subtracts :math:`A_i`
+    times the gradient of the partition of unity (exact for a constant field); ``"symmetric"``
+    is the conservative form of the SPH momentum equation; ``"linear"`` divides the difference
+    form by the discrete first moment :math:`\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}`, which is
+    1 for the integral but not for a sum, so that a linear field is exact everywhere (a
+    particle with no neighbour in its support gets 0 there).
+
+    Parameters
+    ----------
+    x : array_like
+        Particle positions, in any order.
+    h : float or array_like
+        Smoothing length, > 0, or one per particle (gather form,
+        :math:`\\partial_i W(r_{ij}, h_i)`).
+    A : array_like
+        The field at the particles, one finite value each.
+    m : float or array_like, default 1.0
+        Masses, >= 0.
+    rho : float or array_like, optional
+        Densities, > 0; by default :func:`~sph_lib.density` with the same h, kernel, boundary.
+    form : {"plain", "difference", "symmetric", "linear"}, default "difference"
+        Which of (9.3) to (9.6).
+    kernel : Kernel or str, default M4
+        Smoothing kernel (its dw/dq).
+    boundary : {"open", "mirror", "periodic"}, default "open"
+        Walls as in :func:`~sph_lib.density`; ghosts carry the field of their originals (a
+        mirror ghost is an even reflection, so dA/dx of a mirrored field vanishes at the wall).
+    box : tuple of float, default (0.0, 1.0)
+        The walls, for "mirror" and "periodic".
+
+    Returns
+    -------
+    numpy.ndarray
+        dA/dx at each particle, in the order of ``x``.
+
+    Raises
+    ------
+    ValueError
+        On the bad input of :func:`interpolate`, or if ``form`` is unknown.
+
+    Examples
+    --------
+    >>> from sph_lib import jittered_positions, smoothing_length
+    >>> x = jittered_positions(200, 0.3, seed=1)
+    >>> g = gradient(x, smoothing_length(x, 1.2), 2.0 * x + 1.0, form="linear")
+    >>> bool(abs(g - 2.0).max() < 1e-9)
+    True
+    """
+    x, h, field, masses, rho, kernel = _prepare(x, h, A, m, rho, kernel, boundary, box)
+    form = _as_choice(form, GRADIENT_FORMS, "form")
+    volumes = masses / rho
+    f = _shapes(kernel)
+    scale = kernel.normalisation(1) / (np.asarray(h) ** 2)  # dW/dx = sigma / h^2 w'(q) sign
+    if form == "plain":
+        rows = (volumes * field)[np.newaxis]
+        (s,) = _particle_sums(x, h, rows, (Term(f["dw"], True, 0),), kernel, boundary, box)
+        return scale * s
+    if form == "symmetric":
+        rows = np.stack([masses, masses * field / rho**2])
+        terms = (Term(f["dw"], True, 0), Term(f["dw"], True, 1))
+        own, others = _particle_sums(x, h, rows, terms, kernel, boundary, box)
+        return scale * rho * (field / rho**2 * own + others)
+    rows = np.stack([volumes * field, volumes])
+    terms = [Term(f["dw"], True, 0), Term(f["dw"], True, 1)]
+    if form == "linear":
+        terms.append(Term(f["qdw"], False, 1))
+    sums = _particle_sums(x, h, rows, terms, kernel, boundary, box)
+    difference = sums[0] - field * sums[1]
+    if form == "difference":
+        return scale * difference
+    # sum_j V_j (x_j - x_i) dW_ij/dx_i = -(sigma / h) sum_j V_j q w'(q); it is 0 only for a
+    # particle with no neighbour, whose slope is unknown: 0 there
+    moment = np.asarray(h) * sums[2]
+    return np.divide(-difference, moment, out=np.zeros_like(difference), where=moment != 0)
