@@ -264,7 +264,7 @@ def gradient(
     boundary: str = "open",
     box: Any = (0.0, 1.0),
 ) -> np.ndarray:
-    """SPH estimate of dA/dx at the particles, in one of the forms (9.3) to (9.6).
+    """Estimate dA/dx at the particles, in one of the forms (9.3) to (9.6).
 
     ``"plain"`` differentiates (9.2) as it stands; ``"difference"`` subtracts :math:`A_i`
     times the gradient of the partition of unity (exact for a constant field); ``"symmetric"``
@@ -299,7 +299,7 @@ def gradient(
     Returns
     -------
     numpy.ndarray
-        dA/dx at each particle, in the order of ``x``.
+        The estimate of dA/dx at each particle, in the order of ``x``.
 
     Raises
     ------

@@ -127,7 +127,7 @@ _CELLS = 4096
 def equal_mass_positions(
     density_profile: Callable[[np.ndarray], Any], n: int, box: Any = (0.0, 1.0)
 ) -> np.ndarray:
-    """n particles of equal mass whose density follows ``density_profile`` in ``box``.
+    """Place n particles of equal mass so that their density follows ``density_profile``.
 
     The cumulative mass :math:`M(x) = \\int_a^x \\rho(x')\\,dx'` is inverted at the
     cell centres of the mass: :math:`M(x_i) = (i + 1/2) M(b) / n`, the way SPH sets up a
