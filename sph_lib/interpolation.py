@@ -114,11 +114,15 @@ def _particle_sums(
     sources, index, real = _with_ghosts(
         xs, np.arange(xs.size, dtype=float), ghost_reach, boundary, as_box(box)
     )
-    index = np.asarray(index, dtype=np.intp)
-    source_h = hs if np.ndim(hs) == 0 else hs[index]
+    if sources.size == xs.size:  # no ghosts
+        source_h, source_rows = hs, rows_s
+    else:
+        index = np.asarray(index, dtype=np.intp)
+        source_h = hs if np.ndim(hs) == 0 else hs[index]
+        source_rows = rows_s[:, index]
     reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
     targets = None if np.ndim(hs) == 0 else real
-    sums = pair_sums(sources, rows_s[:, index], 1.0 / source_h, reach, terms, targets)[:, real]
+    sums = pair_sums(sources, source_rows, 1.0 / source_h, reach, terms, targets)[:, real]
     if order is None:
         return sums
     out = np.empty_like(sums)

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..adaptive import newton_update
 from ..density import density, edge_zone, shepard_density
+from ..interpolation import gradient, interpolate
 from ..kernels import M4, get_kernel, matched_eta
 from ..neighbours import neighbour_counts
 from ..particles import jittered_positions, smoothing_length, uniform_positions
@@ -25,9 +26,12 @@ from ..particles import jittered_positions, smoothing_length, uniform_positions
 __all__ = [
     "CheckFailed",
     "check_affected_count",
+    "check_convergence_order",
     "check_density",
     "check_density_field",
+    "check_difference_gradient",
     "check_edge_ratio",
+    "check_interpolant",
     "check_kernel",
     "check_kernel_shape",
     "check_lattice_count",
@@ -613,3 +617,135 @@ def check_matched_eta(my_matched_eta: Callable[[str, float], Any]) -> None:
                 f"{expected:.4f} (eta times M4's width over {name}'s width)"
             )
     _passed(f"your matched eta is right for {len(cases)} kernels and etas, to 1e-3.")
+
+
+def _field_cases(seed: int) -> list[tuple[np.ndarray, float, np.ndarray, np.ndarray, np.ndarray]]:
+    """Particle sets with unequal masses, a field and densities: (x, h, A, m, rho)."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    for k in range(6):
+        n = int(rng.integers(5, 60))
+        x = uniform_positions(n) if k == 0 else _random_positions(rng, n)
+        h = smoothing_length(x, float(rng.uniform(1.0, 3.0)))
+        m = rng.uniform(0.5, 1.5, n)
+        cases.append((x, h, np.sin(3 * x) + x**2, m, rng.uniform(0.5 * n, 1.5 * n, n)))
+    return cases
+
+
+def check_interpolant(my_interpolate: Callable[..., Any]) -> None:
+    """Check ``my_interpolate(x, h, A, m, rho)``: equation (9.2) at every particle.
+
+    Parameters
+    ----------
+    my_interpolate : callable
+        The student's sum :math:`\\sum_j (m_j / \\rho_j) A_j W(x_i - x_j, h)`.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the first particle where it differs by more than 1e-9, and the slip if it is a
+        common one (the volume m_j / rho_j left out or taken at i, the j = i term missing).
+    """
+    cases = _field_cases(31)
+    for x, h, A, m, rho in cases:
+        call = f"{my_interpolate.__name__}(<{x.size} positions>, {h:.6g}, A, m, rho)"
+        result = _call(my_interpolate, x.copy(), h, A.copy(), m.copy(), rho.copy())
+        got = _as_float_array(my_interpolate, result, call)
+        expected = interpolate(x, h, A, m, rho)
+        if got.shape != expected.shape:
+            raise CheckFailed(f"{call} returned {got.size} values; expected {x.size}")
+        bad = np.flatnonzero(~np.isclose(got, expected, rtol=1e-9, atol=1e-12))
+        if bad.size:
+            i = int(bad[0])
+            slips = {
+                "the volume m_j / rho_j is missing (you summed m_j A_j W_ij)": density(x, h, m * A),
+                "the volume is taken at i (m_i / rho_i) instead of at j": (m / rho)
+                * density(x, h, A),
+                "the j = i term is missing (a particle is its own neighbour)": expected
+                - m / rho * A * float(M4(0.0, h)),
+            }
+            hint = next(
+                (f": {why}" for why, value in slips.items() if math.isclose(got[i], value[i])), ""
+            )
+            raise CheckFailed(f"{call}: A[{i}] is {got[i]:.8g}; expected {expected[i]:.8g}{hint}")
+    _passed(f"your interpolant matches equation (9.2) on {len(cases)} particle sets.")
+
+
+def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
+    """Check ``my_gradient(x, h, A, m, rho)``: the difference form (9.4) at every particle.
+
+    Parameters
+    ----------
+    my_gradient : callable
+        The student's :math:`\\sum_j (m_j / \\rho_j) (A_j - A_i) \\partial W_{ij} / \\partial x_i`.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the first particle where it differs by more than 1e-9, and the slip if it is a
+        common one (the sign of r_ij flipped, A_i not subtracted, dW/dq without 1/h^2).
+    """
+    cases = _field_cases(37)
+    for x, h, A, m, rho in cases:
+        call = f"{my_gradient.__name__}(<{x.size} positions>, {h:.6g}, A, m, rho)"
+        result = _call(my_gradient, x.copy(), h, A.copy(), m.copy(), rho.copy())
+        got = _as_float_array(my_gradient, result, call)
+        expected = gradient(x, h, A, m, rho, form="difference")
+        if got.shape != expected.shape:
+            raise CheckFailed(f"{call} returned {got.size} values; expected {x.size}")
+        bad = np.flatnonzero(~np.isclose(got, expected, rtol=1e-9, atol=1e-9))
+        if bad.size:
+            i = int(bad[0])
+            slips = {
+                "the sign is flipped: dW/dx_i has the sign of r_ij = x_i - x_j": -expected,
+                "A_i is not subtracted: that is the plain form (9.3)": gradient(
+                    x, h, A, m, rho, form="plain"
+                ),
+                "dW/dx is sigma / h^2 times dw/dq: a factor 1/h is missing": expected * h,
+            }
+            hint = next(
+                (f": {why}" for why, value in slips.items() if math.isclose(got[i], value[i])), ""
+            )
+            raise CheckFailed(
+                f"{call}: dA/dx[{i}] is {got[i]:.8g}; expected {expected[i]:.8g}{hint}"
+            )
+    _passed(f"your difference-form gradient matches equation (9.4) on {len(cases)} particle sets.")
+
+
+def check_convergence_order(my_order: Callable[[Any, Any], Any]) -> None:
+    """Check ``my_order(N, errors)``: the order p of errors ~ N^-p from a least-squares fit.
+
+    Parameters
+    ----------
+    my_order : callable
+        The student's function of the particle numbers and the errors (arrays).
+
+    Raises
+    ------
+    CheckFailed
+        At the first case off by more than 1e-9 relative, naming the slip if it is a common
+        one (the slope returned with its sign, only the two ends used).
+    """
+    rng = np.random.default_rng(41)
+    cases = [(np.array([50.0, 100, 200, 400]), 3e-2 * np.array([50.0, 100, 200, 400]) ** -2.0)]
+    for _ in range(4):
+        n = np.sort(rng.choice(np.arange(20, 5000), size=int(rng.integers(4, 8)), replace=False))
+        p = float(rng.uniform(0.5, 3.0))
+        errors = n**-p * np.exp(rng.normal(0.0, 0.1, n.size))
+        cases.append((n.astype(float), errors))
+    for n, errors in cases:
+        expected = -float(np.polyfit(np.log(n), np.log(errors), 1)[0])
+        got = _call(my_order, n.copy(), errors.copy())
+        if _matches(got, expected, rel_tol=1e-9):
+            continue
+        ends = -float(np.log(errors[-1] / errors[0]) / np.log(n[-1] / n[0]))
+        hint = ""
+        if _matches(got, -expected, rel_tol=1e-9):
+            hint = ": that is the slope; the order is minus the slope (errors fall as N^-p)"
+        elif _matches(got, ends, rel_tol=1e-9) and not math.isclose(ends, expected):
+            hint = ": that uses only the first and last points; fit a line through all of them"
+        raise CheckFailed(
+            f"{my_order.__name__}(N = {np.array2string(n, precision=0)}, errors) returned "
+            f"{got!r}; expected {expected:.6f}{hint}"
+        )
+    _passed(f"your least-squares order matches on {len(cases)} error tables.")

@@ -28,6 +28,7 @@ from matplotlib.patches import Polygon
 from PIL import Image
 
 from ..density import density, edge_zone, shepard_density
+from ..interpolation import GRADIENT_FORMS, gradient, interpolate
 from ..kernels import KERNELS, M4, get_kernel
 from ..neighbours import find_neighbours
 from ..particles import (
@@ -40,10 +41,13 @@ from ..plotting import OKABE_ITO
 
 __all__ = [
     "DENSITY_N_OPTIONS",
+    "FIELDS",
+    "INTERPOLATION_N_OPTIONS",
     "TREATMENTS",
     "Explorer",
     "PrecomputedSweep",
     "density_explorer",
+    "interpolation_explorer",
     "kernel_explorer",
     "particles_explorer",
     "precomputed_sweep",
@@ -498,6 +502,118 @@ def density_explorer(
         )
 
     return Explorer("SPH density explorer", figure, controls, update, list(lines.values()))
+
+
+INTERPOLATION_N_OPTIONS = (20, 50, 100, 200, 500, 1000)
+"""Values of n offered by the interpolation explorer's slider."""
+
+FIELDS: dict[str, tuple[Callable[[np.ndarray], np.ndarray], Callable[[np.ndarray], np.ndarray]]] = {
+    "constant": (lambda x: np.ones_like(x), lambda x: np.zeros_like(x)),
+    "linear": (lambda x: 1.0 + x, lambda x: np.ones_like(x)),
+    "sine": (lambda x: np.sin(2 * np.pi * x), lambda x: 2 * np.pi * np.cos(2 * np.pi * x)),
+}
+"""The fields A(x) of the interpolation explorer, each with its derivative dA/dx."""
+
+
+def interpolation_explorer(
+    n: int = 50, eta: float = 1.2, field: str = "sine", form: str = "difference"
+) -> Explorer:
+    """A field, its SPH interpolant and its SPH gradient in one of four forms (notebook 09).
+
+    Particles on the lattice ``uniform_positions(n)``, mass 1/n and the known volumes 1/n
+    (rho = 1), open walls; h = eta / n. Top: A and equation (9.2); bottom: dA/dx and the
+    gradient form chosen, equations (9.3) to (9.6). The status line gives the largest gradient
+    error inside (more than 2h from a wall) and at the first particle.
+
+    Parameters
+    ----------
+    n : int, default 50
+        Initial number of particles; one of :data:`INTERPOLATION_N_OPTIONS`.
+    eta : float, default 1.2
+        Initial eta (slider 0.8 to 3).
+    field : str, default "sine"
+        One of :data:`FIELDS`.
+    form : str, default "difference"
+        One of :data:`~sph_lib.GRADIENT_FORMS`.
+
+    Returns
+    -------
+    Explorer
+        Display it in a notebook cell.
+
+    Raises
+    ------
+    ValueError
+        If ``n``, ``field`` or ``form`` is not one of the offered values.
+    """
+    if n not in INTERPOLATION_N_OPTIONS:
+        raise ValueError(f"n must be one of {INTERPOLATION_N_OPTIONS}, got {n!r}")
+    if field not in FIELDS:
+        raise ValueError(f"field must be one of {tuple(FIELDS)}, got {field!r}")
+    if form not in GRADIENT_FORMS:
+        raise ValueError(f"form must be one of {GRADIENT_FORMS}, got {form!r}")
+    controls: dict[str, widgets.ValueWidget] = {
+        "n": widgets.SelectionSlider(
+            options=INTERPOLATION_N_OPTIONS,
+            value=n,
+            description="n",
+            continuous_update=False,
+            style=_SLIDER_STYLE,
+        ),
+        "eta": _float_slider("eta", eta, 0.8, 3.0, 0.05),
+        "field": widgets.Dropdown(
+            options=tuple(FIELDS), value=field, description="field", style=_SLIDER_STYLE
+        ),
+        "form": widgets.Dropdown(
+            options=GRADIENT_FORMS, value=form, description="gradient", style=_SLIDER_STYLE
+        ),
+    }
+    figure = Figure(figsize=(10, 6.4), layout="constrained")
+    top, bottom = figure.subplots(2, 1, sharex=True)
+    grid = np.linspace(0.0, 1.0, 801)
+    (exact,) = top.plot([], [], color="0.2", lw=1.6, label="A(x), exact")
+    (estimate,) = top.plot(
+        [], [], color=OKABE_ITO[1], marker="o", ms=4, lw=0, label="SPH interpolant (9.2)"
+    )
+    (slope,) = bottom.plot([], [], color="0.2", lw=1.6, label="dA/dx, exact")
+    (slope_estimate,) = bottom.plot(
+        [], [], color=OKABE_ITO[4], marker="s", ms=4, lw=0, label="SPH gradient"
+    )
+    top.set_ylim(-1.6, 2.9)
+    bottom.set_ylim(-9.0, 9.0)
+    bottom.set_xlim(0.0, 1.0)
+    _style_axes(top, "A field and its SPH estimate (open walls)", "", "A (dimensionless)")
+    _style_axes(
+        bottom,
+        "Its gradient; points beyond the axes are clipped",
+        "position x (dimensionless, box [0, 1])",
+        "dA/dx (1 / length)",
+    )
+    top.legend(loc="upper center", fontsize=9, framealpha=0.9, ncol=2)
+    bottom.legend(loc="upper center", fontsize=9, framealpha=0.9, ncol=2)
+
+    def update(n: int, eta: float, field: str, form: str) -> str:
+        values, derivative = FIELDS[field]
+        x = uniform_positions(n)
+        h = eta / n
+        a = interpolate(x, h, values(x), 1.0 / n, rho=1.0)
+        g = gradient(x, h, values(x), 1.0 / n, rho=1.0, form=form)
+        exact.set_data(grid, values(grid))
+        estimate.set_data(x, a)
+        slope.set_data(grid, derivative(grid))
+        slope_estimate.set_data(x, g)
+        error = np.abs(g - derivative(x))
+        inside = (x > 2 * h) & (x < 1 - 2 * h)
+        interior = float(error[inside].max()) if inside.any() else float("nan")
+        return (
+            f"n = {n}, &eta; = {eta:.2f}: h = {eta:.2f} spacings = {h:.4g}; {field} field, "
+            f"{form} gradient: largest error inside {interior:.3g}, at the first particle "
+            f"{error[0]:.3g} (1 / length); interpolant error at the first particle "
+            f"{abs(a[0] - values(x[:1])[0]):.3g}"
+        )
+
+    dynamic = [exact, estimate, slope, slope_estimate]
+    return Explorer("SPH interpolation explorer", figure, controls, update, dynamic)
 
 
 # matplotlib's player takes Font Awesome icons from a CDN; offline they are blank. Plain glyphs
