@@ -195,32 +195,38 @@ def adaptive_smoothing_lengths(
         h_exercise = min(h_exercise, (box[1] - box[0]) / kernel.support)
     h = eta * ms / density(xs, h_exercise, ms, kernel=kernel, boundary=boundary, box=box)
 
-    def slope_shape(q: np.ndarray) -> np.ndarray:  # d w + q w'(q), d = 1
-        return kernel.shape(q) + q * kernel.shape_derivative(q)
+    def q_dw(q: np.ndarray) -> np.ndarray:  # q w'(q); the slope sums d w + q w'(q), d = 1
+        return q * kernel.shape_derivative(q)
 
     active = np.arange(xs.size)
     low, high = np.zeros_like(h), np.full_like(h, np.inf)
     iterations = 0
-    terms = (Term(kernel.shape), Term(slope_shape))
+    terms = (Term(kernel.shape), Term(q_dw))
+    equal_masses = bool(np.all(ms == ms[0]))
     for iterations in range(1, max_iterations + 1):  # noqa: B007 - reported below
         # ghosts for the largest h a step can reach; they carry their originals' h
         ghost_reach = 1.2 * kernel.support * float(h.max())
         sources, source_masses, real = _with_ghosts(xs, ms, ghost_reach, boundary, box)
         _, source_h, _ = _with_ghosts(xs, h, ghost_reach, boundary, box)
         reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
-        h_a = h[active]
-        targets = real if active.size == xs.size else active + real.start
-        sums, slopes = pair_sums(
-            sources, source_masses[np.newaxis], 1.0 / source_h, reach, terms, targets
-        )[:, targets]
+        weights = None if equal_masses else source_masses[np.newaxis]  # one mass: sum w alone
+        dense = active.size == xs.size  # every particle active: slices, no index lists
+        h_a = h if dense else h[active]
+        columns = real if dense else active + real.start
+        # while more than half are active, whole blocks are cheaper than index lists
+        targets = real if 2 * active.size > xs.size else columns
+        sums, q_dw_sums = pair_sums(sources, weights, 1.0 / source_h, reach, terms, targets)[
+            :, columns
+        ] * (ms[0] if weights is None else 1.0)
         done = np.empty(active.size, dtype=bool)
         for start in range(0, active.size, BLOCK):  # in blocks: the temporaries stay in cache
-            part, chunk = slice(start, start + BLOCK), active[start : start + BLOCK]
+            part = slice(start, start + BLOCK)
+            chunk = part if dense else active[part]
             h_c = h_a[part]
             h[chunk], low[chunk], high[chunk], done[part] = _safeguarded_step(
                 h_c,
                 sigma / h_c * sums[part],
-                -sigma / h_c**2 * slopes[part],
+                -sigma / h_c**2 * (sums[part] + q_dw_sums[part]),
                 eta,
                 ms[chunk],
                 low[chunk],

@@ -80,7 +80,7 @@ def pair_sums(
         The sums wanted; shapes shared by several terms are evaluated once per pair.
     targets : numpy.ndarray or slice, optional
         Sorted indices, or a range, of the particles whose sums are wanted (per-particle h
-        only); the others are returned as 0.
+        only); the other columns of the result are not complete sums.
 
     Returns
     -------
@@ -96,10 +96,6 @@ def pair_sums(
         _symmetric_walk(xs, weights, float(inv_h), float(reach), terms, out)
     else:
         _gather_walk(xs, weights, inv_h, np.asarray(reach), terms, out, targets)
-        if targets is not None:
-            keep = np.zeros(xs.size, dtype=bool)
-            keep[targets] = True
-            out[:, ~keep] = 0.0
     return out
 
 
