@@ -4,7 +4,8 @@ On jittered positions (+-0.3 spacing) at eta = 1.2 and N = 10^4 .. 10^6 (``--max
 the median time of
 
 * ``density(x, h)`` with the exercise's one h (the baseline of every ratio),
-* ``density(x, h_i)`` with one h per particle (the adaptive h: gather form),
+* ``density(x, h_i)`` with one h per particle: all equal to h (the cost of the gather form
+  alone), and the adaptive h (17 % larger on average here, so more neighbours),
 * ``adaptive_smoothing_lengths(x, 1, eta)`` (the whole solve, and its iterations),
 * ``interpolate(x, h, A, rho=rho)`` and ``gradient(x, h, A, rho=rho)`` in each form, with rho
   given (the sums alone; without it each call adds one density),
@@ -57,8 +58,10 @@ def one_size(n: int, eta: float, rounds: int) -> tuple[int, dict[str, float]]:
     solved = sph.adaptive_smoothing_lengths(x, 1.0, eta)
     field = np.sin(2 * np.pi * x)
     rho = sph.density(x, h)
+    same = np.full(n, h)
     functions: dict[str, Callable[[], object]] = {
         "density": lambda: sph.density(x, h),
+        "h_i = h": lambda: sph.density(x, same),
         "array h": lambda: sph.density(x, solved.h),
         "adaptive": lambda: sph.adaptive_smoothing_lengths(x, 1.0, eta),
         "interp": lambda: sph.interpolate(x, h, field, rho=rho),

@@ -1,5 +1,7 @@
 """The slider explorers: one figure updated in place, real redraws, stable text for nbval."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -17,6 +19,10 @@ def artist_count(explorer):
         (lambda: widgets.particles_explorer(show_neighbours=True), [{"eta": 0.5}, {"n": 7}]),
         (widgets.kernel_explorer, [{"h": 0.3}, {"h": 1.9}]),
         (widgets.density_explorer, [{"n": 10_000}, {"eta": 0.55}, {"n": 10}]),
+        (
+            widgets.interpolation_explorer,
+            [{"n": 1000}, {"eta": 2.0}, {"field": "linear"}, {"form": "plain"}],
+        ),
     ],
 )
 def test_moving_a_slider_redraws_the_same_figure(make, moves):
@@ -43,6 +49,22 @@ def test_status_follows_the_sliders():
         and "interior &rho;/n = 1.00000" in explorer.status.value
     )
     assert "3 particle(s)" in explorer.status.value
+
+
+def test_interpolation_status_gives_the_measured_errors():
+    """The numbers of lesson 09, Step 4: lattice n = 100, h = 1.2 spacings, open walls."""
+    explorer = widgets.interpolation_explorer(n=100, eta=1.2, field="linear", form="plain")
+    assert "h = 1.20 spacings = 0.012" in explorer.status.value
+    assert "largest error inside 0.0224, at the first particle 47" in explorer.status.value
+    explorer.set(form="linear")
+    edge = re.search(r"at the first particle ([-+.e0-9]+) \(1 / length\)", explorer.status.value)
+    assert float(edge.group(1)) < 1e-12  # exact for a linear field, also at the wall
+    explorer.set(field="constant", form="difference")
+    assert "largest error inside 0, at the first particle 0 " in explorer.status.value
+    with pytest.raises(ValueError, match="form must be one of"):
+        widgets.interpolation_explorer(form="central")
+    with pytest.raises(ValueError, match="n must be one of"):
+        widgets.interpolation_explorer(n=7)
 
 
 def test_kernel_area_stays_one():
