@@ -42,6 +42,7 @@ def interleaved_medians(functions: dict[str, Callable[[], object]], rounds: int)
 
 COLUMNS = [
     "density",
+    "h_i = h",
     "array h",
     "adaptive",
     "interp",

@@ -60,9 +60,7 @@ def _as_field(value: Any, count: int, name: str = "A") -> np.ndarray:
     """One finite value of the field per particle."""
     values = as_positions(value, name, minimum=0)
     if values.size != count:
-        raise ValueError(
-            f"{name} must hold one value per particle ({count}), got {values.size}"
-        )
+        raise ValueError(f"{name} must hold one value per particle ({count}), got {values.size}")
     return values
 
 
@@ -110,10 +108,13 @@ def _particle_sums(
     xs = x if order is None else x[order]
     rows_s = rows if order is None else rows[:, order]
     hs = h if np.ndim(h) == 0 or order is None else h[order]
-    ghost_reach = kernel.support * float(np.max(hs))
-    sources, index, real = _with_ghosts(
-        xs, np.arange(xs.size, dtype=float), ghost_reach, boundary, as_box(box)
-    )
+    if boundary == "open":
+        sources, index, real = xs, None, slice(0, xs.size)
+    else:
+        ghost_reach = kernel.support * float(np.max(hs))
+        sources, index, real = _with_ghosts(
+            xs, np.arange(xs.size, dtype=float), ghost_reach, boundary, as_box(box)
+        )
     if sources.size == xs.size:  # no ghosts
         source_h, source_rows = hs, rows_s
     else:
@@ -212,7 +213,11 @@ def interpolate(
     x, h, field, masses, rho, kernel = _prepare(x, h, A, m, rho, kernel, boundary, box)
     correction = _as_choice(correction, CORRECTIONS, "correction")
     volumes = masses / rho
-    rows = np.stack([volumes * field, volumes])
+    rows = (
+        (volumes * field)[np.newaxis]
+        if correction == "none"
+        else np.stack([volumes * field, volumes])
+    )
     f = _shapes(kernel)
     sigma = kernel.normalisation(1)
     if at is not None:
@@ -230,11 +235,10 @@ def interpolate(
         index = np.asarray(index, dtype=np.intp)
         scale = max(float(np.max(np.abs(sources))), float(np.max(np.abs(targets))))
         reach = support_reach(h, kernel, scale)
-        s0, m0 = (
-            _sums_at_points(sources, rows_s[r, index], targets, 1.0 / h, f["w"], reach)
-            for r in (0, 1)
-        )
-        return s0 / m0 if correction == "shepard" else (sigma / h) * s0
+        s0 = _sums_at_points(sources, rows_s[0, index], targets, 1.0 / h, f["w"], reach)
+        if correction == "none":
+            return (sigma / h) * s0
+        return s0 / _sums_at_points(sources, rows_s[1, index], targets, 1.0 / h, f["w"], reach)
     if correction == "none":
         (s0,) = _particle_sums(x, h, rows, (Term(f["w"], False, 0),), kernel, boundary, box)
         return (sigma / h) * s0
