@@ -85,25 +85,16 @@ def main() -> None:
         f"per-particle h and interpolation: jittered positions (+-0.3 spacing), eta = {eta}, "
         f"M4, medians of {args.rounds} interleaved rounds"
     )
-    columns = [
-        "density",
-        "array h",
-        "adaptive",
-        "interp",
-        "plain",
-        "difference",
-        "symmetric",
-        "linear",
-        "interp h_i",
-        "grad h_i",
-    ]
-    print(f"{'N':>9} {'iter':>4} " + " ".join(f"{c:>10}" for c in columns))
+    print(f"{'N':>9} {'iter':>4} " + " ".join(f"{c:>10}" for c in COLUMNS))
     for n in [10**k for k in range(4, args.max_exponent + 1)]:
         iterations, medians = one_size(n, eta, args.rounds)
         print(f"{n:>9} {iterations:>4} " + " ".join(f"{1e3 * medians[c]:8.2f}ms" for c in COLUMNS))
         base = medians["density"]
         print(f"{'ratio':>9} {'':>4} " + " ".join(f"{medians[c] / base:9.2f}x" for c in COLUMNS))
-    print("ratios are to density with one h (interp h_i, grad h_i: to density with one h too)")
+    print(
+        "ratios to density with the exercise's one h; h_i = h: one h per particle, all equal to it;"
+        " array h, interp h_i, grad h_i: the adaptive h (rho given to interp and grad)"
+    )
 
 
 if __name__ == "__main__":

@@ -336,15 +336,15 @@ def gradient(
         terms = (Term(f["dw"], True, 0), Term(f["dw"], True, 1))
         own, others = _particle_sums(x, h, rows, terms, kernel, boundary, box)
         return scale * rho * (field / rho**2 * own + others)
-    rows = np.stack([volumes * field, volumes])
-    terms = [Term(f["dw"], True, 0), Term(f["dw"], True, 1)]
+    rows = np.stack([volumes, field])
+    terms = [Term(f["dw"], True, 0, minus=1)]  # V_j (A_j - A_i), the difference pair by pair
     if form == "linear":
-        terms.append(Term(f["qdw"], False, 1))
+        terms.append(Term(f["qdw"], False, 0))
     sums = _particle_sums(x, h, rows, terms, kernel, boundary, box)
-    difference = sums[0] - field * sums[1]
+    difference = sums[0]
     if form == "difference":
         return scale * difference
     # sum_j V_j (x_j - x_i) dW_ij/dx_i = -(sigma / h) sum_j V_j q w'(q); it is 0 only for a
     # particle with no neighbour, whose slope is unknown: 0 there
-    moment = np.asarray(h) * sums[2]
+    moment = np.asarray(h) * sums[1]
     return np.divide(-difference, moment, out=np.zeros_like(difference), where=moment != 0)

@@ -48,11 +48,15 @@ class Term(NamedTuple):
         True for :math:`s_{ij} = \\mathrm{sign}(x_i - x_j)` (gradients), False for 1.
     row : int
         Which row of ``weights`` holds the :math:`c_j` (ignored when ``weights`` is None).
+    minus : int, optional
+        A row holding a field :math:`a`: the weight of a pair becomes :math:`c_j (a_j - a_i)`,
+        the difference taken pair by pair (so a constant field gives exactly 0).
     """
 
     shape: ShapeFunction
     odd: bool = False
     row: int = 0
+    minus: int | None = None
 
 
 def pair_sums(
@@ -89,7 +93,7 @@ def pair_sums(
     """
     out = np.zeros((len(terms), xs.size))
     for t, term in enumerate(terms):  # the self pair: q = 0, s_ii = 0 for an odd term
-        if not term.odd:
+        if not term.odd and term.minus is None:
             f0 = float(term.shape(np.zeros(1))[0])
             out[t] = f0 if weights is None else f0 * weights[term.row]
     if np.ndim(inv_h) == 0:
@@ -138,6 +142,8 @@ def _symmetric_walk(
                 lo, hi = slice(start, end), slice(start + k, end + k)
                 for t, term in enumerate(terms):
                     f = values[which[t]]
+                    if term.minus is not None:  # a_j - a_i: +d for the lower, -d for the upper
+                        f = (weights[term.minus, hi] - weights[term.minus, lo]) * f
                     if weights is None:
                         up, down = f, f
                     else:
@@ -146,7 +152,10 @@ def _symmetric_walk(
                         out[t, lo] -= up
                     else:
                         out[t, lo] += up
-                    out[t, hi] += down
+                    if term.minus is not None:
+                        out[t, hi] -= down
+                    else:
+                        out[t, hi] += down
                 if 2 * n_inside < end - start:
                     active = start + np.flatnonzero(inside)
             else:
@@ -159,12 +168,14 @@ def _symmetric_walk(
                 values = _evaluate(shapes, gap[keep] * inv_h)
                 for t, term in enumerate(terms):  # indices are distinct for one k: += is exact
                     f = values[which[t]]
+                    if term.minus is not None:
+                        f = (weights[term.minus, active + k] - weights[term.minus, active]) * f
                     if weights is None:
                         up, down = f, f
                     else:
                         up, down = weights[term.row, active + k] * f, weights[term.row, active] * f
                     out[t, active] += -up if term.odd else up
-                    out[t, active + k] += down
+                    out[t, active + k] += -down if term.minus is not None else down
 
 
 def _gather_walk(
@@ -185,6 +196,8 @@ def _gather_walk(
         values = _evaluate(shapes, q)
         for t, term in enumerate(terms):
             f = values[which[t]] if weights is None else weights[term.row, j] * values[which[t]]
+            if term.minus is not None:
+                f = f * (weights[term.minus, j] - weights[term.minus, p])
             if term.odd and sign < 0:
                 out[t, p] -= f
             else:

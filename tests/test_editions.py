@@ -46,7 +46,7 @@ def test_lessons_beyond_the_exercise_keep_their_answers_for_the_instructor():
             "answers" in c.metadata.get("tags", []) for c in nbformat.read(path, as_version=4).cells
         )
     ]
-    assert tagged == [p.name for p in INSTRUCTOR if p.name[:2] in ("06", "07", "08")]
+    assert tagged == [p.name for p in INSTRUCTOR if p.name[:2] in ("06", "07", "08", "09")]
 
 
 def test_strip_solutions_keeps_the_signature_and_indent():
@@ -58,7 +58,7 @@ def test_strip_solutions_keeps_the_signature_and_indent():
 
 
 def test_every_instructor_notebook_has_at_least_two_exercises_with_checks():
-    assert len(INSTRUCTOR) == 8
+    assert len(INSTRUCTOR) >= 9  # 01 to 09 at least (lesson 10 comes separately)
     for path in INSTRUCTOR:
         cells = nbformat.read(path, as_version=4).cells
         exercises = [k for k, c in enumerate(cells) if c.cell_type == "code" and BEGIN in c.source]
