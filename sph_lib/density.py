@@ -227,7 +227,7 @@ def _sums_at_points(
 
     ``inv_h`` and ``reach`` are one value for all targets, or one per target (gather form).
     Given a tuple of shapes, the windows and distances are found once and one row of sums is
-    returned per shape (the adaptive solver needs w and d w + q w' of the same pairs).
+    returned per shape.
     """
     shapes = shape if isinstance(shape, tuple) else (shape,)
     scalar_mass = np.ndim(ms) == 0
