@@ -14,8 +14,9 @@ Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "perio
 :func:`ghost_positions`), :func:`shepard_density`, the continuum :func:`smoothed_top_hat`,
 the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`, :data:`GAUSSIAN`, disordered
 particles (:func:`jittered_positions`, :func:`random_positions`) and per-particle smoothing
-lengths (:func:`adaptive_smoothing_lengths`). Lesson 10 moves the
-particles: :func:`run_shock_tube` (SPH hydrodynamics, :mod:`sph_lib.hydro`) against
+lengths (:func:`adaptive_smoothing_lengths`), the SPH estimate of any field and of its
+gradient (:func:`interpolate`, :func:`gradient`, :func:`equal_mass_positions`). Lesson 10
+moves the particles: :func:`run_shock_tube` (SPH hydrodynamics, :mod:`sph_lib.hydro`) against
 :func:`exact_riemann` (the exact Riemann solver, :mod:`sph_lib.riemann`).
 """
 
@@ -33,6 +34,7 @@ from .density import (
     sweep_eta,
 )
 from .hydro import ShockTubeRun, l1_errors, run_shock_tube
+from .interpolation import CORRECTIONS, GRADIENT_FORMS, gradient, interpolate
 from .io import read_results, write_results
 from .kernels import (
     GAUSSIAN,
@@ -49,6 +51,7 @@ from .kernels import (
 )
 from .neighbours import find_neighbours, neighbour_counts
 from .particles import (
+    equal_mass_positions,
     jittered_positions,
     nearest_neighbour_distances,
     random_positions,
@@ -62,7 +65,9 @@ __version__ = "0.1.0"
 
 __all__ = [
     "BOUNDARIES",
+    "CORRECTIONS",
     "GAUSSIAN",
+    "GRADIENT_FORMS",
     "KERNELS",
     "M4",
     "M5",
@@ -81,10 +86,13 @@ __all__ = [
     "density",
     "density_bruteforce",
     "edge_zone",
+    "equal_mass_positions",
     "exact_riemann",
     "find_neighbours",
     "get_kernel",
     "ghost_positions",
+    "gradient",
+    "interpolate",
     "jittered_positions",
     "kernel_width",
     "l1_errors",
