@@ -1,9 +1,13 @@
 # Course module: SPH density estimation in 1D.
-#   make lab    - JupyterLab on notebooks/ (builds .venv from environment.txt first)
+#   make lab    - a student's JupyterLab on student/, the student edition (made the first time,
+#                 new lessons added later; a notebook you changed is never overwritten)
+#   make instructor-lab - JupyterLab on notebooks/, the instructor edition with the solutions
 #   make test   - the whole test suite (library, CLI, style)
 #   make run    - the exercise from the command line: results/sph_density_n100.{txt,png}
 #   make notebooks - re-execute notebooks/ in place, top to bottom, fresh python3 kernel
-#   make student   - the student edition in student/: solutions stubbed, outputs cleared
+#   make student   - the student edition in student/: solutions stubbed, outputs cleared;
+#                    refuses to overwrite a notebook you changed (FORCE=1: back it up, replace)
+#   make stamp     - nbgrader metadata and collapsed players in notebooks/, from the markers
 #   make report    - execute the notebooks, write offline HTML reports to reports/ (+ index.html)
 #                    (a student: make report NOTEBOOKS=student REPORTS=handin ALLOW_ERRORS=1)
 #   make app       - the density explorer as a page without code (voila), for a projector
@@ -19,8 +23,9 @@ APP_PORT ?= 8866
 NOTEBOOKS ?= notebooks
 REPORTS ?= reports
 ALLOW_ERRORS ?=
+FORCE ?=
 
-.PHONY: lab test run bench notebooks student report app clean
+.PHONY: lab instructor-lab test run bench notebooks student stamp report app clean
 
 LESSONS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
 
@@ -33,6 +38,10 @@ $(STAMP): environment.txt pyproject.toml
 ROOT_FLAG := $(if $(filter 0,$(shell id -u)),--allow-root)
 
 lab: $(STAMP)
+	$(BIN)/python -m sph_lib.course.editions notebooks student --keep-changed
+	$(BIN)/jupyter lab --notebook-dir=student --port=$(PORT) $(ROOT_FLAG)
+
+instructor-lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=notebooks --port=$(PORT) $(ROOT_FLAG)
 
 test: $(STAMP)
@@ -50,7 +59,10 @@ notebooks: $(STAMP)
 		--ExecutePreprocessor.kernel_name=python3 --ExecutePreprocessor.timeout=120 $(LESSONS)
 
 student: $(STAMP)
-	$(BIN)/python -m sph_lib.course.editions notebooks student
+	$(BIN)/python -m sph_lib.course.editions notebooks student $(if $(FORCE),--force)
+
+stamp: $(STAMP)
+	$(BIN)/python -m sph_lib.course.editions --stamp notebooks
 
 report: $(STAMP)
 	$(BIN)/python -m sph_lib.course.reports $(NOTEBOOKS) --out $(REPORTS) $(if $(ALLOW_ERRORS),--allow-errors)
@@ -60,5 +72,6 @@ app: $(STAMP)
 	JUPYTER_PATH=app/jupyter $(BIN)/voila app/density_app.ipynb --template=sph_app \
 		--no-browser --port=$(APP_PORT) --Voila.ip=127.0.0.1
 
+# student/ and handin/ hold a student's own work: no target removes them
 clean:
-	rm -rf $(VENV) results student reports handin notebooks/results benchmarks/output .pytest_cache .hypothesis
+	rm -rf $(VENV) results reports notebooks/results benchmarks/output .pytest_cache .hypothesis
