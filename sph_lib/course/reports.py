@@ -42,7 +42,7 @@ from nbconvert import HTMLExporter
 
 from ..io import atomic_write
 
-__all__ = ["ASSETS", "Asset", "asset_cache", "build_reports", "fetch_assets", "main"]
+__all__ = ["ASSETS", "AUDIT_ASSETS", "Asset", "asset_cache", "build_reports", "fetch_assets", "main"]
 
 TEMPLATE_DIR = Path(__file__).resolve().parent / "report_template"
 
@@ -97,6 +97,16 @@ ASSETS = {
 }
 """The scripts every report inlines, pinned by version and tarball integrity."""
 
+AUDIT_ASSETS = {
+    "axe": Asset(
+        "axe-core",
+        "4.14.1",
+        "package/axe.min.js",
+        "sha512-FHfa+lmNjQZfJz1q8wKqIDwC6DExcHt/pkjNQb09a3NPjCKg2rhu5qb2S4r76ASyFNNtuFooJpZe37OgudVGtQ==",
+    ),
+}
+"""The accessibility audit of the browser tests (never put into a report), pinned the same way."""
+
 
 class ReportError(RuntimeError):
     """A report could not be built; the message says which notebook and why."""
@@ -122,13 +132,17 @@ def _integrity(path: Path) -> str:
     return "sha512-" + base64.b64encode(digest).decode()
 
 
-def fetch_assets(cache: Path | None = None) -> dict[str, Path]:
+def fetch_assets(
+    cache: Path | None = None, assets: dict[str, Asset] | None = None
+) -> dict[str, Path]:
     """Make sure every asset is in the cache, fetching it with ``npm pack`` the first time.
 
     Parameters
     ----------
     cache : pathlib.Path, optional
         Cache folder; :func:`asset_cache` by default.
+    assets : dict, optional
+        The assets to fetch; :data:`ASSETS` (the reports' scripts) by default.
 
     Returns
     -------
@@ -143,7 +157,7 @@ def fetch_assets(cache: Path | None = None) -> dict[str, Path]:
     cache = asset_cache() if cache is None else cache
     cache.mkdir(parents=True, exist_ok=True)
     paths = {}
-    for name, asset in ASSETS.items():
+    for name, asset in (ASSETS if assets is None else assets).items():
         target = cache / asset.filename
         if not target.is_file():
             print(f"fetching {asset.package}@{asset.version} (once, into {cache})", flush=True)
@@ -183,9 +197,24 @@ def fetch_assets(cache: Path | None = None) -> dict[str, Path]:
     return paths
 
 
+CDN = re.compile(
+    r"https?://(?:[a-z0-9-]+\.)*(?:jsdelivr\.net|unpkg\.com|cdnjs\.cloudflare\.com"
+    r"|googleapis\.com|gstatic\.com|cdn\.[a-z0-9.-]+)/?",
+    re.IGNORECASE,
+)
+"""A CDN address: the inlined scripts keep none, so a report can never ask one for anything."""
+
+
 def _inline_script(path: Path) -> str:
-    """A script's text, safe to put between <script> tags."""
-    return path.read_text(encoding="utf-8").replace("</script", "<\\/script")
+    """A script's text, safe to put between <script> tags, with no CDN address left in it.
+
+    The widget renderer's default CDN (for widget modules it does not bundle) and MathJax's
+    speech-rule-engine, mathmaps and XPath URLs become empty prefixes, that is addresses
+    relative to the report's own folder: the page cannot reach a CDN even on a path that
+    the course never takes.
+    """
+    text = path.read_text(encoding="utf-8").replace("</script", "<\\/script")
+    return CDN.sub("", text)
 
 
 def notebook_title_and_summary(notebook: nbformat.NotebookNode) -> tuple[str, str]:
@@ -209,6 +238,63 @@ def notebook_title_and_summary(notebook: nbformat.NotebookNode) -> tuple[str, st
                 title = match.group(1).strip()
                 break
     return title, str(notebook.metadata.get("summary", ""))
+
+
+ALT_TEXT_STARTUP = "import sph_lib.course.alt_text as _alt; _alt.install(); del _alt"
+"""Run in each report kernel at start: every figure's PNG carries a description as alt text."""
+
+
+def prepare_for_report(notebook: nbformat.NotebookNode) -> None:
+    """Get an executed notebook ready for export, in place.
+
+    The cells tagged ``report-only`` (the players, collapsed in JupyterLab) are expanded, and
+    a cell's ``metadata.caption``, where a lesson gives one, becomes the alt text of its
+    figures in place of the one made from the figure itself.
+
+    Parameters
+    ----------
+    notebook : nbformat.NotebookNode
+        The executed notebook.
+    """
+    for cell in notebook.cells:
+        if "report-only" in cell.metadata.get("tags", []):
+            jupyter = cell.metadata.get("jupyter", {})
+            jupyter.pop("source_hidden", None)
+            jupyter.pop("outputs_hidden", None)
+        caption = cell.metadata.get("caption")
+        if not caption or cell.cell_type != "code":
+            continue
+        images = [o for o in cell.outputs if "image/png" in o.get("data", {})]
+        for k, output in enumerate(images, start=1):
+            text = caption if len(images) == 1 else f"{caption} (figure {k} of {len(images)})"
+            output.setdefault("metadata", {}).setdefault("image/png", {})["alt"] = text
+
+
+def failing_exercises(notebook: nbformat.NotebookNode) -> list[tuple[str, str]]:
+    """Every place an executed notebook failed, by the title of the exercise it belongs to.
+
+    Parameters
+    ----------
+    notebook : nbformat.NotebookNode
+        A notebook executed with errors allowed.
+
+    Returns
+    -------
+    list of (str, str)
+        For each exercise (or section) with an error: the last heading above the failing
+        cell (``"Exercise 1: equation (1)"``) and its first error (``"NotImplementedError:
+        ..."``), in notebook order, each title once.
+    """
+    heading, found = "", {}
+    for cell in notebook.cells:
+        if cell.cell_type == "markdown":
+            titles = re.findall(r"^#{1,6}\s+(.+?)\s*$", cell.source, flags=re.MULTILINE)
+            heading = titles[-1] if titles else heading
+            continue
+        for output in cell.get("outputs", []):
+            if output.output_type == "error" and heading not in found:
+                found[heading] = f"{output.ename}: {output.evalue}"
+    return [(title or "(before the first heading)", error) for title, error in found.items()]
 
 
 def _failed_cell(notebook: nbformat.NotebookNode) -> tuple[int, str, str]:
@@ -270,6 +356,7 @@ def build_reports(
             kernel_name="python3",
             allow_errors=allow_errors,
             resources={"metadata": {"path": str(path.parent)}},
+            extra_arguments=[f"--IPKernelApp.exec_lines={ALT_TEXT_STARTUP}"],
         )
         try:
             # the kernel's own stderr (a start-up warning about TCP) would break the progress line
@@ -282,6 +369,7 @@ def build_reports(
                 f"{message.splitlines()[0] if message else error}"
             ) from None
         executed = time.perf_counter() - start
+        prepare_for_report(notebook)
         body, _ = exporter.from_notebook_node(
             notebook, resources={"sph_scripts": scripts, "metadata": {"name": path.stem}}
         )
@@ -292,10 +380,14 @@ def build_reports(
             handle.write(body)
         written.append(target)
         title, summary = notebook_title_and_summary(notebook)
-        error_text = _failed_cell(notebook)[2]
-        entries.append((target.name, title or path.stem, summary, error_text))
+        failures = failing_exercises(notebook)
+        entries.append((target.name, title or path.stem, summary, failures))
         size = target.stat().st_size / 2**20
-        note = f", errors kept: {error_text.splitlines()[0]}" if error_text else ""
+        note = (
+            f", errors kept in {len(failures)} place(s): {failures[0][1].splitlines()[0]}"
+            if failures
+            else ""
+        )
         print(f"done in {executed:.1f} s; {target} ({size:.1f} MB){note}", flush=True)
     index = _write_index(out, entries)
     written.append(index)
@@ -308,13 +400,21 @@ def build_reports(
     return written
 
 
-def _write_index(out: Path, entries: list[tuple[str, str, str, str]]) -> Path:
+def _failures_html(failures: list[tuple[str, str]]) -> str:
+    if not failures:
+        return ""
+    items = "".join(
+        f"<li><strong>{html.escape(title)}</strong>: {html.escape(error.splitlines()[0])}</li>"
+        for title, error in failures
+    )
+    return f'<p class="error">Ran with errors in {len(failures)} place(s):</p><ul>{items}</ul>'
+
+
+def _write_index(out: Path, entries: list[tuple[str, str, str, list[tuple[str, str]]]]) -> Path:
     items = "\n".join(
         f'<li><a href="{html.escape(name)}">{html.escape(title)}</a>'
-        f"<p>{html.escape(summary)}</p>"
-        + (f'<p class="error">Ran with errors: {html.escape(error)}</p>' if error else "")
-        + "</li>"
-        for name, title, summary, error in entries
+        f"<p>{html.escape(summary)}</p>{_failures_html(failures)}</li>"
+        for name, title, summary, failures in entries
     )
     page = f"""<!DOCTYPE html>
 <html lang="en">
@@ -324,23 +424,29 @@ def _write_index(out: Path, entries: list[tuple[str, str, str, str]]) -> Path:
 <title>SPH density estimation in 1D: reports</title>
 <style>
 body {{ font-family: system-ui, sans-serif; max-width: 46rem; margin: 2rem auto; padding: 0 1rem;
-       color: #1a1a1a; line-height: 1.5; }}
+       color: #1a1a1a; background: #ffffff; line-height: 1.5; }}
 h1 {{ font-size: 1.6rem; }}
 ol {{ padding-left: 1.4rem; }}
 li {{ margin-bottom: 1rem; }}
-li a {{ font-size: 1.15rem; font-weight: 600; color: #0072B2; }}
+li a {{ font-size: 1.15rem; font-weight: 600; color: #005a8c; text-decoration: underline; }}
 li p {{ margin: 0.2rem 0 0; }}
-.error {{ color: #D55E00; }}
+.error {{ color: #a33b00; }}
 </style>
 </head>
 <body>
+<header>
 <h1>SPH density estimation in 1D</h1>
+</header>
+<main>
 <p>Reports of the course notebooks, executed and exported for reading without Python. Each
 report is one self-contained file: equations, figures and widgets work offline. Sliders show
 their saved state; the precomputed sweeps below them play without Python.</p>
+<nav aria-label="Lessons">
 <ol>
 {items}
 </ol>
+</nav>
+</main>
 </body>
 </html>
 """

@@ -16,6 +16,7 @@ import io
 import math
 import re
 import time
+from html import escape
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -37,6 +38,7 @@ from ..particles import (
     uniform_positions,
 )
 from ..plotting import OKABE_ITO
+from .alt_text import describe_figure
 
 __all__ = [
     "DENSITY_N_OPTIONS",
@@ -53,6 +55,7 @@ DENSITY_N_OPTIONS = (10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10_000)
 """Values of n offered by the density explorer's slider."""
 
 _SLIDER_STYLE = {"description_width": "initial"}
+_HIDDEN = "position:absolute;width:1px;height:1px;overflow:hidden;clip:rect(0 0 0 0)"
 
 
 class Explorer:
@@ -101,8 +104,11 @@ class Explorer:
         width = int(figure.get_figwidth() * dpi)
         self.image = widgets.Image(format="png", layout=widgets.Layout(max_width=f"{width}px"))
         self.status = widgets.HTML()
+        # ipywidgets' Image has no alt text: the description rides along, hidden, and the
+        # report template makes it the picture's alt (report_template/sph_report)
+        self.alt_text = widgets.HTML()
         self.widget = widgets.VBox(
-            [widgets.HBox(list(self.controls.values())), self.image, self.status]
+            [widgets.HBox(list(self.controls.values())), self.image, self.status, self.alt_text]
         )
         self.last_compute_seconds = 0.0
         self.last_render_seconds = 0.0
@@ -134,6 +140,10 @@ class Explorer:
             self._busy = False
         self.image.value = png
         self.status.value = text
+        self.alt_text.value = (
+            f'<span class="sph-figure-alt" aria-hidden="true" style="{_HIDDEN}">'
+            f"{escape(describe_figure(self.figure))}</span>"
+        )
 
     def render(self) -> bytes:
         """Draw the changed artists over the background and return the picture as PNG.
@@ -515,14 +525,27 @@ _PLAYER_ICONS = {
 }
 
 
-def _offline_player(html: str) -> str:
-    """matplotlib's ``to_jshtml`` player without its remote icon font."""
+def _offline_player(html: str, name: str, description: str) -> str:
+    """matplotlib's ``to_jshtml`` player without its remote icon font, described and labelled.
+
+    The frame gets ``description`` as its alt text and, above the player, as a caption; the
+    frame slider is labelled with the control it sweeps (``name``).
+    """
     html = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]+">\s*', "", html)
-    return re.sub(
+    html = re.sub(
         r'<i class="fa ([^"]+)"></i>',
         lambda m: f'<span aria-hidden="true">{_PLAYER_ICONS.get(m[1], "?")}</span>',
         html,
     )
+    text = escape(description, quote=True)
+    html = re.sub(r'<img id="(_anim_img\w+)">', rf'<img id="\1" alt="{text}">', html)
+    html = re.sub(
+        r'(<input id="_anim_slider\w+" type="range")',
+        rf'\1 aria-label="frame: {escape(name, quote=True)}"',
+        html,
+    )
+    caption = f'<p class="sph-player-caption">{escape(description)}</p>\n'
+    return html.replace('<div class="animation">', caption + '<div class="animation">', 1)
 
 
 def _shown(value: Any) -> str:
@@ -629,8 +652,11 @@ def precomputed_sweep(
         )
         original_dpi = figure.dpi
         figure.set_dpi(dpi)
+        shown = ", ".join(_shown(v) for v in values)
+        summary = f"{explorer.title}: precomputed sweep of {name} over {shown}"
+        described = f"{summary}, one frame each. {describe_figure(figure)}"
         try:
-            player = _offline_player(animation.to_jshtml(default_mode="once"))
+            player = _offline_player(animation.to_jshtml(default_mode="once"), name, described)
         finally:
             figure.set_dpi(original_dpi)
     finally:
@@ -638,5 +664,4 @@ def precomputed_sweep(
         for artist in explorer._dynamic:
             artist.set_animated(True)
         explorer.set(**base)
-    shown = ", ".join(_shown(v) for v in values)
-    return PrecomputedSweep(player, f"{explorer.title}: precomputed sweep of {name} over {shown}")
+    return PrecomputedSweep(player, summary)
