@@ -1,6 +1,7 @@
 """Tests in a real browser: headless Chromium (Debian's) driven by Playwright.
 
-* the HTML reports, opened from disk with the network blocked;
+* the HTML reports, opened from disk with the network blocked, and audited with axe-core
+  (WCAG 2.1 A and AA: no critical and no serious violation);
 * JupyterLab: the density notebook run, its sliders moved with the keyboard;
 * the slider app (voila): the page loads without code, the sliders move the plot.
 
@@ -44,6 +45,32 @@ ARGS = [
     "--disable-sync",
 ]
 LOCAL = ("file:", "data:", "blob:", "about:")
+WCAG = ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa"]
+PLACEHOLDER = "No description has been provided for this image"
+
+
+@pytest.fixture(scope="module")
+def axe():
+    """axe-core's script, fetched once with npm pack and pinned like the reports' assets."""
+    from sph_lib.course.reports import AUDIT_ASSETS, fetch_assets
+
+    return fetch_assets(assets=AUDIT_ASSETS)["axe"].read_text(encoding="utf-8")
+
+
+def audit(page, axe_script: str) -> list[str]:
+    """The critical and serious WCAG 2.1 A/AA violations of a page, one line each."""
+    page.add_script_tag(content=axe_script)
+    violations = page.evaluate(
+        "async (tags) => (await axe.run(document, {runOnly: {type: 'tag', values: tags}}))"
+        ".violations.map(v => ({id: v.id, impact: v.impact, nodes: v.nodes.length,"
+        " first: v.nodes[0].html.slice(0, 120)}))",
+        WCAG,
+    )
+    return [
+        f"{v['id']} ({v['impact']}, {v['nodes']} nodes), e.g. {v['first']}"
+        for v in violations
+        if v["impact"] in ("critical", "serious")
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -99,10 +126,15 @@ def reports(tmp_path_factory):
 
 
 @pytest.mark.parametrize("lesson", LESSONS, ids=lambda p: p.stem)
-def test_report_renders_offline(browser, reports, lesson):
+def test_report_renders_offline(browser, reports, lesson, axe):
+    from sph_lib.course.reports import CDN
+
     notebook = nbformat.read(lesson, as_version=4)
     report = reports / f"{lesson.stem}.html"
     assert report.stat().st_size < 10 * 2**20, "a report must stay under 10 MB"
+    # not only the DOM: the file's text holds no CDN address a script could ever ask
+    found = CDN.search(report.read_text(encoding="utf-8"))
+    assert found is None, f"a CDN address in the report: {found}"
     page, blocked, errors = new_page(browser)
     page.goto(report.as_uri())
     page.wait_for_load_state("load")
@@ -137,6 +169,11 @@ def test_report_renders_offline(browser, reports, lesson):
         assert page.locator(".widget-slider").count() >= 1
         assert page.locator(".widget-image img, img.widget-image").count() >= 1
         assert sweeps.count() >= 1
+    # every picture says what it shows: figures, the explorers' pictures, the players' frames
+    alts = page.evaluate("Array.from(document.images).map(i => i.getAttribute('alt') || '')")
+    assert all(len(alt) > 20 and alt != PLACEHOLDER for alt in alts), alts
+    assert page.locator(".sph-player-caption").count() == sweeps.count()
+    assert audit(page, axe) == []
     for k in range(sweeps.count()):
         player = sweeps.nth(k)
         frame = player.locator("img").first
@@ -147,9 +184,11 @@ def test_report_renders_offline(browser, reports, lesson):
         assert frame.get_attribute("src") != before, "the sweep's frame did not change"
 
 
-def test_report_index_lists_the_lessons_in_order(browser, reports):
+def test_report_index_lists_the_lessons_in_order(browser, reports, axe):
     page, blocked, _ = new_page(browser)
     page.goto((reports / "index.html").as_uri())
+    assert audit(page, axe) == []
+    assert page.locator("main").count() == 1 and page.locator("nav li a").count() == len(LESSONS)
     links = page.locator("li a")
     assert links.count() == len(LESSONS)
     for k, lesson in enumerate(LESSONS):

@@ -282,7 +282,7 @@ def test_regenerating_never_overwrites_a_changed_notebook(tmp_path):
     forced = editions(source, student, "--force")
     assert forced.returncode == 0 and "backed up your changed notebook as" in forced.stdout
     (backup,) = (student / "backups").glob(f"*/{mine.name}")
-    assert backup.read_text() == work and STUB in mine.read_text()
+    assert backup.read_text() == work and "# YOUR CODE HERE" in mine.read_text()
     assert editions(source, student).returncode == 0  # fresh again: nothing kept
 
 
@@ -298,3 +298,46 @@ def test_make_clean_keeps_the_students_work(tmp_path):
     assert (tmp_path / "student" / "work.txt").read_text() == "mine"
     assert (tmp_path / "handin" / "work.txt").read_text() == "mine"
     assert not (tmp_path / "reports").exists() and not (tmp_path / "results").exists()
+
+
+def test_the_readme_by_hand_commands_work_as_written(tmp_path):
+    """The student edition, then JupyterLab on it, as the README writes them (root or not)."""
+    import shlex
+    import socket
+    import time
+    import urllib.request
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = readme.split("Without `make`, the same by hand")[1].split("```bash\n")[1]
+    lines = [line.split("  #")[0].strip() for line in block.split("```")[0].splitlines()]
+    edition = next(line for line in lines if "sph_lib.course.editions" in line)
+    lab = next(line for line in lines if "jupyter lab" in line)
+    assert "--allow-root" in lab
+    (tmp_path / "notebooks").symlink_to(ROOT / "notebooks")
+    (tmp_path / ".venv").symlink_to(Path(sys.executable).parents[1])
+    result = subprocess.run(shlex.split(edition), cwd=tmp_path, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert len(list((tmp_path / "student").glob("[0-9][0-9]_*.ipynb"))) == len(INSTRUCTOR)
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    extra = ["--no-browser", "--ip=127.0.0.1", f"--port={port}", "--IdentityProvider.token=t"]
+    log = (tmp_path / "lab.log").open("w")
+    process = subprocess.Popen([*shlex.split(lab), *extra], cwd=tmp_path, stdout=log, stderr=log)
+    try:
+        deadline, answer = time.monotonic() + 90, None
+        while time.monotonic() < deadline and process.poll() is None and answer is None:
+            try:
+                url = f"http://127.0.0.1:{port}/api/contents/01_particles_and_smoothing_length.ipynb"
+                with urllib.request.urlopen(f"{url}?token=t", timeout=5) as response:
+                    answer = json.load(response)
+            except OSError:
+                time.sleep(0.5)
+        assert process.poll() is None, (tmp_path / "lab.log").read_text()[-2000:]
+        assert answer is not None and answer["type"] == "notebook"
+        sources = [cell["source"] for cell in answer["content"]["cells"]]
+        assert any(STUB in source for source in sources)  # served from student/
+        assert not any(BEGIN in source for source in sources)
+    finally:
+        process.terminate()
+        process.wait(timeout=30)

@@ -1,5 +1,6 @@
 """`make report`: progress, the index, a failing notebook, a student's unfinished edition."""
 
+import html
 import re
 import subprocess
 import sys
@@ -8,7 +9,7 @@ import nbformat
 import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
-from sph_lib.course.reports import ASSETS, asset_cache, notebook_title_and_summary
+from sph_lib.course.reports import ASSETS, CDN, asset_cache, notebook_title_and_summary
 
 
 def make_notebook(path, title, *codes, summary="A one-line summary."):
@@ -63,14 +64,15 @@ def test_allow_errors_keeps_going_and_the_index_says_so(tmp_path):
     out = tmp_path / "handin"
     result = run_reports(lessons, "--out", out, "--allow-errors")
     assert result.returncode == 0, result.stderr
-    assert "errors kept: NotImplementedError: Exercise: replace this line" in result.stdout
+    assert "errors kept in 1 place(s): NotImplementedError: Exercise: replace this" in result.stdout
     assert re.search(
         rf"reports written to {re.escape(str(out))}/: index.html and 2 report", result.stdout
     )
     index = (out / "index.html").read_text()
     assert index.index('href="01_todo.html"') < index.index('href="02_done.html"')
     assert ">01 · To do</a>" in index and "<p>Second lesson.</p>" in index
-    assert "Ran with errors: NotImplementedError" in index
+    assert "Ran with errors in 1 place(s):" in index
+    assert "<strong>01 · To do</strong>: NotImplementedError: Exercise" in index
     assert "NotImplementedError" in (out / "01_todo.html").read_text()
 
 
@@ -105,3 +107,58 @@ def test_every_lesson_has_a_title_and_a_summary(name):
     path = Path(__file__).resolve().parents[1] / "notebooks" / f"{name}.ipynb"
     title, summary = notebook_title_and_summary(nbformat.read(path, as_version=4))
     assert title.startswith(name[:2] + " · ") and len(summary) > 40
+
+
+def test_the_index_lists_every_failing_exercise_by_its_title(tmp_path):
+    lessons = tmp_path / "student"
+    lessons.mkdir()
+    stub = "raise NotImplementedError('Exercise: replace this line with your solution')"
+    cells = [
+        new_markdown_cell("# 01 · Two exercises"),
+        new_markdown_cell("## 3. Exercises\n\n### Exercise 1: the sum\nWrite it."),
+        new_code_cell(f"def f():\n    {stub}"),
+        new_code_cell("f()"),
+        new_markdown_cell("### Exercise 2: the loop"),
+        new_code_cell("print('done')"),
+        new_markdown_cell("### Exercise 3: the search"),
+        new_code_cell("assert 1 == 2, 'wrong answer'"),
+    ]
+    notebook = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3",
+        "display_name": "Python 3", "language": "python"}})  # fmt: skip
+    nbformat.write(notebook, lessons / "01_two.ipynb")
+    out = tmp_path / "handin"
+    result = run_reports(lessons, "--out", out, "--allow-errors")
+    assert result.returncode == 0, result.stderr
+    index = (out / "index.html").read_text()
+    assert "Ran with errors in 2 place(s):" in index
+    assert "<strong>Exercise 1: the sum</strong>: NotImplementedError: Exercise" in index
+    assert "<strong>Exercise 3: the search</strong>: AssertionError: wrong answer" in index
+    assert "Exercise 2" not in index
+    assert "<main>" in index and '<nav aria-label="Lessons">' in index
+
+
+def test_figures_get_alt_text_from_the_figure_or_a_caption_and_no_cdn_is_left(tmp_path):
+    lessons = tmp_path / "lessons"
+    lessons.mkdir()
+    plot = "import matplotlib.pyplot as plt\nfig, ax = plt.subplots()\nax.plot([0, 1], [1, 0]);\n"
+    make_notebook(
+        lessons / "01_figures.ipynb",
+        "01 · Figures",
+        plot + 'ax.set(title="Density at the edge", xlabel="$x$", ylabel=r"$\\rho / n$");',
+        plot + 'ax.set_title("ignored");',
+    )
+    notebook = nbformat.read(lessons / "01_figures.ipynb", as_version=4)
+    notebook.cells[2].metadata["caption"] = "A falling line: the lesson's own words."
+    nbformat.write(notebook, lessons / "01_figures.ipynb")
+    out = tmp_path / "reports"
+    assert run_reports(lessons, "--out", out).returncode == 0
+    text = (out / "01_figures.html").read_text()
+    images = [tag for tag in re.findall(r"<img[^>]*>", text) if "data:image/png" in tag]
+    alts = [html.unescape(re.search(r'alt="([^"]*)"', tag).group(1)) for tag in images]
+    assert alts == [
+        "Figure: “Density at the edge”, ρ / n against x.",
+        "A falling line: the lesson's own words.",
+    ]
+    assert "No description has been provided" not in text
+    # the inlined scripts (require.js, widget renderer, MathJax) keep no CDN address at all
+    assert CDN.search(text) is None, CDN.search(text)

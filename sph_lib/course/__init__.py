@@ -2,8 +2,9 @@
 
 * :mod:`sph_lib.course.widgets` - the slider explorers and precomputed sweeps of the lessons;
 * :mod:`sph_lib.course.checks` - the self-checks of the exercises;
-* :mod:`sph_lib.course.editions` - the student edition (solutions stubbed, outputs cleared);
-* :mod:`sph_lib.course.reports` - offline HTML reports of the notebooks.
+* :mod:`sph_lib.course.editions` - the student edition and the nbgrader metadata (stamping);
+* :mod:`sph_lib.course.reports` - offline HTML reports of the notebooks;
+* :mod:`sph_lib.course.alt_text` - alternative text for figures, from their titles and axes.
 
 The physics (``sph_lib.kernels``, ``particles``, ``neighbours``, ``density``, ``adaptive``,
 ``io``, ``plotting``, ``cli``) imports nothing from here.

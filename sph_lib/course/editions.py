@@ -310,7 +310,7 @@ def configure_nbgrader(c: Any) -> None:
     Parameters
     ----------
     c : traitlets.config.Config
-        nbgrader's configuration object.
+        The configuration object of nbgrader (``get_config()``).
     """
     c.ClearSolutions.code_stub = {"python": CODE_STUB}
     c.GenerateAssignment.preprocessors = _release_preprocessors()

@@ -42,7 +42,18 @@ from nbconvert import HTMLExporter
 
 from ..io import atomic_write
 
-__all__ = ["ASSETS", "AUDIT_ASSETS", "Asset", "asset_cache", "build_reports", "fetch_assets", "main"]
+__all__ = [
+    "ASSETS",
+    "AUDIT_ASSETS",
+    "CDN",
+    "Asset",
+    "asset_cache",
+    "build_reports",
+    "failing_exercises",
+    "fetch_assets",
+    "main",
+    "prepare_for_report",
+]
 
 TEMPLATE_DIR = Path(__file__).resolve().parent / "report_template"
 

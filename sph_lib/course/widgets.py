@@ -16,8 +16,8 @@ import io
 import math
 import re
 import time
-from html import escape
 from collections.abc import Callable, Mapping, Sequence
+from html import escape
 from typing import Any
 
 import ipywidgets as widgets
