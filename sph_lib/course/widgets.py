@@ -525,11 +525,11 @@ _PLAYER_ICONS = {
 }
 
 
-def _offline_player(html: str, name: str, description: str) -> str:
+def _offline_player(html: str, name: str, description: str, caption: str) -> str:
     """matplotlib's ``to_jshtml`` player without its remote icon font, described and labelled.
 
-    The frame gets ``description`` as its alt text and, above the player, as a caption; the
-    frame slider is labelled with the control it sweeps (``name``).
+    The frame gets ``description`` as its alt text, the player ``caption`` as a line above it,
+    and the frame slider the name of the control it sweeps (``name``).
     """
     html = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]+">\s*', "", html)
     html = re.sub(
@@ -544,8 +544,8 @@ def _offline_player(html: str, name: str, description: str) -> str:
         rf'\1 aria-label="frame: {escape(name, quote=True)}"',
         html,
     )
-    caption = f'<p class="sph-player-caption">{escape(description)}</p>\n'
-    return html.replace('<div class="animation">', caption + '<div class="animation">', 1)
+    line = f'<p class="sph-player-caption">{escape(caption)}</p>\n'
+    return html.replace('<div class="animation">', line + '<div class="animation">', 1)
 
 
 def _shown(value: Any) -> str:
@@ -654,9 +654,11 @@ def precomputed_sweep(
         figure.set_dpi(dpi)
         shown = ", ".join(_shown(v) for v in values)
         summary = f"{explorer.title}: precomputed sweep of {name} over {shown}"
-        described = f"{summary}, one frame each. {describe_figure(figure)}"
+        caption = f"{summary}, one frame each."
+        described = f"{caption} {describe_figure(figure)}"
         try:
-            player = _offline_player(animation.to_jshtml(default_mode="once"), name, described)
+            html = animation.to_jshtml(default_mode="once")
+            player = _offline_player(html, name, described, caption)
         finally:
             figure.set_dpi(original_dpi)
     finally:
