@@ -11,7 +11,7 @@ from numpydoc.validate import validate
 
 import sph_lib
 from sph_lib import adaptive, cli, hydro, io, riemann, shock_tube
-from sph_lib.course import checks, editions, reports, widgets
+from sph_lib.course import alt_text, checks, editions, reports, widgets
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -22,7 +22,7 @@ PUBLIC = [
 ]
 # the modules the notebooks, the reports and the command line use, beside the top-level names
 NOTEBOOK_MODULES = [
-    widgets, checks, editions, reports, adaptive, cli, io, hydro, riemann, shock_tube
+    widgets, checks, editions, reports, alt_text, adaptive, cli, io, hydro, riemann, shock_tube
 ]
 PUBLIC += [
     getattr(module, name)
