@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from matplotlib.legend import Legend
 
 from sph_lib.course import widgets
 
@@ -112,3 +113,36 @@ def test_jitter_explorer_reports_bias_and_scatter_and_follows_the_data():
     assert explorer.image.value != before
     explorer.set(n=1000)
     assert len(whole.lines[1].get_xdata()) == 0  # no field between 1000 particles: a hairball
+
+
+def test_player_frames_carry_the_status_and_leave_the_explorer_as_it_was():
+    from sph_lib.course.widgets import _plain_lines
+
+    status = "n = 200, &eta; = 1.20: bias (mean of &rho;/n &minus; 1) +6.50 %<br>a <b>b</b>"
+    assert _plain_lines(status, 200) == [
+        "n = 200, \u03b7 = 1.20: bias (mean of \u03c1/n \u2212 1) +6.50\u00a0%",
+        "a b",
+    ]
+    explorer = widgets.density_explorer(n=200, eta=1.2, treatment="periodic", jitter=0.3)
+    positions = [tuple(ax.get_position().bounds) for ax in explorer.figure.axes]
+    before = (explorer.status.value, explorer.figure.axes[0].get_ylim())
+    player = widgets.precomputed_sweep(explorer, "eta", [0.75, 3.0])
+    assert player.html.count("data:image/png") == 2
+    assert (explorer.status.value, explorer.figure.axes[0].get_ylim()) == before
+    assert [tuple(ax.get_position().bounds) for ax in explorer.figure.axes] == positions
+    assert explorer.figure._suptitle is None or explorer.figure._suptitle.figure is None
+
+
+def test_shepard_frames_are_titled_as_shepard_and_drop_the_field_from_the_legend():
+    explorer = widgets.density_explorer(n=100, eta=1.2, treatment="mirror")
+    whole = explorer.figure.axes[0]
+    assert whole.title.get_text() == "SPH density, equation (1): mirror edges"
+    shown = [leg for leg in whole.findobj(Legend) if leg.get_visible()]
+    assert len(shown) == 1 and len(shown[0].get_texts()) == 3
+    explorer.set(treatment="shepard V=1/n")
+    assert whole.title.get_text().startswith("Shepard density")
+    shown = [leg for leg in whole.findobj(Legend) if leg.get_visible()]
+    assert [t.get_text() for t in shown[0].get_texts()] == [
+        "$\\rho = n$ (expected)",
+        "$\\rho_i$ at the particles",
+    ]

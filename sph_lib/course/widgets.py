@@ -13,9 +13,11 @@ and each release of the mouse, so a drag cannot queue up a backlog of redraws.
 
 from __future__ import annotations
 
+import html
 import io
 import math
 import re
+import textwrap
 import time
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -25,6 +27,7 @@ import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
 from matplotlib.patches import Polygon
 from matplotlib.ticker import FormatStrFormatter
 from PIL import Image
@@ -461,6 +464,7 @@ def density_explorer(
             raise ValueError(f"jitter must be between 0 and 0.45, got {jitter!r}")
         controls["jitter"] = _float_slider("jitter", jitter, 0.0, 0.45, 0.05)
     jitter_control = jitter is not None
+    treatment_control = treatment is not None
     figure = Figure(figsize=(11, 4.2), layout="constrained")
     whole, edge = figure.subplots(1, 2, width_ratios=[2.2, 1], sharey=True)
     field_points = np.linspace(0.0, 1.0, 2001)
@@ -489,10 +493,28 @@ def density_explorer(
             lines[ax, "field"].set(lw=0.8)
         # the y-range moves with the data but the layout is fixed: tick labels of one width
         whole.yaxis.set_major_formatter(FormatStrFormatter("%.2f"))
-        # below the axes: the data are drawn over the background, so a legend inside is hidden
-        whole.legend(loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=3, fontsize=9)
+        # below the axes, clear of the data
+        where = {"loc": "upper left", "bbox_to_anchor": (0.0, -0.16), "ncol": 3, "fontsize": 9}
     else:
-        whole.legend(loc="lower center", fontsize=9, framealpha=0.9)
+        where = {"loc": "lower center", "fontsize": 9, "framealpha": 0.9}
+    # two legends, one shown at a time: with the field line, and without it when it is not
+    # drawn (Shepard, or too many disordered particles); both redrawn with the data
+    with_field = whole.legend(**where)
+    handles = [h for h in whole.get_lines() if h is not lines[whole, "field"]]
+    without_field = Legend(whole, handles, [h.get_label() for h in handles], **where)
+    whole.add_artist(without_field)
+    without_field.set_visible(False)
+
+    def title_for(treatment: str) -> str:
+        if treatment == "shepard":
+            return "Shepard density, one pass: $V_j = m_j / \\rho_j$"
+        if treatment == "shepard V=1/n":
+            return "Shepard density, lattice volumes $V_j = 1/n$"
+        if treatment_control:
+            return f"SPH density, equation (1): {treatment} edges"
+        return "SPH density, equation (1)"
+
+    whole.title.set_text(title_for(treatment or "open"))
 
     def update(
         n: int, eta: float, treatment: str = "open", kernel: str = "M4", jitter: float = 0.0
@@ -509,6 +531,8 @@ def density_explorer(
         shown = int(np.searchsorted(x, 13 / n)) + 1  # the zoom shows only the first 12 spacings
         marker = "o" if n <= 200 else ""
         shown_values = [rho]
+        whole.title.set_text(title_for(treatment))
+        field_drawn = False
         for ax, points, scale, count in ((whole, field_points, 1.0, n), (edge, zoom, n, shown)):
             if treatment.startswith("shepard"):  # Shepard normalises at the particles only
                 lines[ax, "field"].set_data([], [])
@@ -518,11 +542,14 @@ def density_explorer(
                 field = density(x, h, at=points, boundary=treatment, **options) / n
                 lines[ax, "field"].set_data(points * scale, field)
                 shown_values.append(field)
+                field_drawn = field_drawn or ax is whole
             lines[ax, "particles"].set_data(x[:count] * scale, rho[:count])
             if jitter_control:
                 lines[ax, "particles"].set_marker("o")
             else:
                 lines[ax, "particles"].set_marker(marker if ax is whole else "o")
+        with_field.set_visible(field_drawn)
+        without_field.set_visible(not field_drawn)
         if jitter_control:
             _follow_the_data(whole, shown_values)
             for ax in (whole, edge):
@@ -546,7 +573,8 @@ def density_explorer(
             f"{zone.affected} particle(s) at each edge differ from the interior"
         )
 
-    return Explorer("SPH density explorer", figure, controls, update, list(lines.values()))
+    dynamic = [*lines.values(), whole.title, with_field, without_field]
+    return Explorer("SPH density explorer", figure, controls, update, dynamic)
 
 
 def _follow_the_data(ax: Any, values: Sequence[np.ndarray]) -> None:
@@ -591,6 +619,19 @@ def _offline_player(html: str) -> str:
     )
 
 
+def _plain_lines(status: str, width: int) -> list[str]:
+    """An explorer's HTML status line as plain text, wrapped to ``width`` characters.
+
+    A number keeps its unit: the space before a per cent sign does not break.
+    """
+    text = html.unescape(re.sub(r"<(?!br)[^>]+>", "", status)).replace(" %", "\u00a0%")
+    return [
+        wrapped
+        for line in re.split(r"<br\s*/?>", text)
+        for wrapped in textwrap.wrap(line, width) or [""]
+    ]
+
+
 def _shown(value: Any) -> str:
     return f"{value:g}" if isinstance(value, int | float) else str(value)
 
@@ -633,7 +674,9 @@ def precomputed_sweep(
     A saved slider cannot recompute without a Python kernel; this precomputes the frames with
     the explorer's own figure and update function (matplotlib's ``to_jshtml``), so the sweep
     plays in an HTML report on its own. The other controls keep their current values, and the
-    explorer is redrawn as it was afterwards. Each frame is labelled with the values used.
+    explorer is redrawn as it was afterwards. Each frame's title gives the values used and the
+    explorer's status line (the numbers it reports under the live figure), and all frames
+    share one y-range per axes, wide enough for every frame, so that they compare.
 
     Parameters
     ----------
@@ -667,27 +710,43 @@ def precomputed_sweep(
         raise ValueError("values must hold at least one value, got none")
     base = explorer.values()
     figure = explorer.figure
-    axes = figure.axes[0]  # the label sits inside the first axes, clear of every title
-    label = axes.text(
-        0.015,
-        0.97,
-        "",
-        transform=axes.transAxes,
-        ha="left",
-        va="top",
-        fontsize=11,
-        color="0.1",
-        zorder=10,
-        bbox={"facecolor": "white", "edgecolor": "0.6", "alpha": 0.85},
+    width = max(40, int(figure.get_figwidth() * 12))  # characters per title line, fontsize 10
+
+    def heading(current: Mapping[str, Any], status: str) -> str:
+        controls = "  ".join(f"{key} = {_shown(value)}" for key, value in current.items())
+        return "\n".join([controls, *_plain_lines(status, width)])
+
+    y_ranges = [ax.get_ylim() for ax in figure.axes]  # put back afterwards
+    # a first pass: every frame's title, and y-ranges that hold every frame's data
+    frames, ranges = [], [[np.inf, -np.inf] for _ in figure.axes]
+    for value in values:
+        current = {**base, name: value}
+        frames.append((current, heading(current, explorer._update(**current))))
+        for limits, ax in zip(ranges, figure.axes, strict=True):
+            low, high = ax.get_ylim()
+            limits[0], limits[1] = min(limits[0], low), max(limits[1], high)
+    lines = max(text.count("\n") for _, text in frames) + 1
+    positions = [ax.get_position(original=True) for ax in figure.axes]
+    title = figure.suptitle(
+        "\n" * (lines - 1), fontsize=10, ha="left", x=0.01, multialignment="left"
     )
+    figure.set_layout_engine("constrained")  # room for the title, then fixed for every frame
+    figure.canvas.draw()
+    figure.set_layout_engine("none")
     for artist in explorer._dynamic:
         artist.set_animated(False)  # full frames: every artist drawn by savefig
 
+    finished = []  # the animation would draw a frame again at the explorer's next full draw
+
     def frame(k: int) -> list[Artist]:
-        current = {**base, name: values[k]}
+        if finished:
+            return []
+        current, text = frames[k]
         explorer._update(**current)
-        label.set_text("  ".join(f"{key} = {_shown(value)}" for key, value in current.items()))
-        return [label]
+        for (low, high), ax in zip(ranges, figure.axes, strict=True):
+            ax.set_ylim(low, high)  # one y-range for all frames
+        title.set_text(text + "\n" * (lines - 1 - text.count("\n")))
+        return [title]
 
     try:
         animation = FuncAnimation(
@@ -700,9 +759,15 @@ def precomputed_sweep(
         finally:
             figure.set_dpi(original_dpi)
     finally:
-        label.remove()
+        finished.append(True)
+        title.remove()
+        for ax, position in zip(figure.axes, positions, strict=True):
+            ax.set_position(position)  # the explorer's own layout back
+        for ax, y_range in zip(figure.axes, y_ranges, strict=True):
+            ax.set_ylim(y_range)
         for artist in explorer._dynamic:
             artist.set_animated(True)
+        explorer._drawn_limits = []  # draw the background again at the next update
         explorer.set(**base)
     shown = ", ".join(_shown(v) for v in values)
     return PrecomputedSweep(player, f"{explorer.title}: precomputed sweep of {name} over {shown}")
