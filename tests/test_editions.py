@@ -30,15 +30,17 @@ def student_dir(tmp_path_factory):
 
 
 def assert_answers_removed(instructor, student):
-    """Each question stays; the instructor's answer after it does not."""
+    """Each question stays and its answer goes; an explanation gives way to the student's own."""
     answered = re.findall(r"^\d+\. (\*[^*]+\*) (.+)$", instructor, flags=re.MULTILINE)
-    assert answered, "an answers cell without numbered questions"
+    if not answered:  # an explanation or a summary that would give an exercise away
+        assert student.strip() and student != instructor
+        return
     for question, answer in answered:
         assert question in student and answer not in student
     assert "Answer each with evidence" in student
 
 
-def test_lessons_beyond_the_exercise_keep_their_answers_for_the_instructor():
+def test_lessons_with_answers_keep_them_for_the_instructor():
     tagged = [
         path.name
         for path in INSTRUCTOR
@@ -46,7 +48,7 @@ def test_lessons_beyond_the_exercise_keep_their_answers_for_the_instructor():
             "answers" in c.metadata.get("tags", []) for c in nbformat.read(path, as_version=4).cells
         )
     ]
-    assert tagged == [p.name for p in INSTRUCTOR if p.name[:2] in ("06", "07", "08", "10")]
+    assert tagged == [p.name for p in INSTRUCTOR if p.name[:2] in ("05", "06", "07", "08", "10")]
 
 
 def test_strip_solutions_keeps_the_signature_and_indent():
