@@ -134,3 +134,29 @@ def test_jitter_explorer_reports_bias_and_scatter_and_follows_the_data():
     assert explorer.image.value != before
     explorer.set(n=1000)
     assert len(whole.lines[1].get_xdata()) == 0  # no field between 1000 particles: a hairball
+
+
+def test_sweep_moves_linked_controls_per_frame_and_restores_them():  # notebook 08
+    explorer = widgets.density_explorer(n=20, eta=1.2, kernel="M4")
+    seen = []
+    update = explorer._update
+    explorer._update = lambda **values: seen.append(dict(values)) or update(**values)
+    player = widgets.precomputed_sweep(
+        explorer, "kernel", ["M4", "M6"], also={"eta": [1.2, 0.98]}, dpi=20
+    )
+    frames = [(v["kernel"], v["eta"]) for v in seen if v["n"] == 20]
+    assert ("M4", 1.2) in frames and ("M6", 0.98) in frames
+    assert "(with eta = 1.2, 0.98)" in repr(player)
+    assert explorer.values()["eta"] == pytest.approx(1.2) and explorer.values()["kernel"] == "M4"
+    with pytest.raises(ValueError, match=r"also\['eta'\] must hold 2 values .*got 1"):
+        widgets.precomputed_sweep(explorer, "kernel", ["M4", "M6"], also={"eta": [1.0]})
+    with pytest.raises(ValueError, match=r"also: keys must be other controls .*got 'h'"):
+        widgets.precomputed_sweep(explorer, "kernel", ["M4", "M6"], also={"h": [1.0, 2.0]})
+
+
+def test_density_zoom_fits_a_small_box():  # notebook 04, n = 10: the zoom is the left half
+    explorer = widgets.density_explorer(n=10, eta=1.2)
+    assert explorer.figure.axes[1].get_xlim() == (0.0, 5.0)
+    explorer.set(n=100)
+    assert explorer.figure.axes[1].get_xlim() == (0.0, 12.0)
+    assert "1 - edge/interior" in explorer.status.value

@@ -361,7 +361,8 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
     figure = Figure(figsize=(9.5, 4.0), layout="constrained")
     ax = figure.add_subplot()
     r = np.linspace(-4.5, 4.5, 1801)
-    ax.plot(r, M4(r, 1.0), color="0.5", ls="--", lw=1.5, label="$h = 1$ (reference)")
+    # the reference is drawn over the live curve, so it stays visible in the h = 1 frame
+    ax.plot(r, M4(r, 1.0), color="0.15", ls="--", lw=1.3, zorder=3, label="$h = 1$ (reference)")
     (line,) = ax.plot([], [], color=OKABE_ITO[0], lw=2.2, label="$W(r, h)$, 1D M4")
     area = ax.add_patch(Polygon(np.zeros((2, 2)), color=OKABE_ITO[0], alpha=0.2, lw=0))
     marks = ax.vlines(
@@ -372,7 +373,7 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
     _style_axes(
         ax,
         "The M4 kernel: the shape scales with h, the area stays 1",
-        "separation r (dimensionless)",
+        "separation r (length, the unit of h)",
         "W(r, h) (1 / length)",
     )
     ax.legend(loc="upper right", fontsize=10)
@@ -509,8 +510,10 @@ def density_explorer(
             rho = shepard_density(x, h, volumes=volumes, **options) / n
         else:
             rho = density(x, h, boundary=treatment, **options) / n
-        zoom = field_points * 12 / n
-        shown = int(np.searchsorted(x, 13 / n)) + 1  # the zoom shows only the first 12 spacings
+        spacings = min(12, n // 2)  # the zoom: the first 12 spacings, at most half the box
+        edge.set_xlim(0, spacings)
+        zoom = field_points * spacings / n
+        shown = int(np.searchsorted(x, (spacings + 1) / n)) + 1  # only those in the zoom
         marker = "o" if n <= 200 else ""
         shown_values = [rho]
         for ax, points, scale, count in ((whole, field_points, 1.0, n), (edge, zoom, n, shown)):
@@ -546,7 +549,8 @@ def density_explorer(
         zone = edge_zone(x, rho)
         return (
             text + f": interior &rho;/n = {rho[n // 2]:.5f}, "
-            f"edge &rho;/n = {rho[0]:.5f} (deficit {round(100 * zone.depth, 1) + 0.0:.1f} %); "
+            f"edge &rho;/n = {rho[0]:.5f} (deficit 1 - edge/interior = "
+            f"{round(100 * zone.depth, 1) + 0.0:.1f} %); "
             f"{zone.affected} particle(s) at each edge differ from the interior"
         )
 
@@ -741,6 +745,7 @@ def precomputed_sweep(
     name: str,
     values: Sequence[Any],
     *,
+    also: Mapping[str, Sequence[Any]] | None = None,
     interval_ms: int = 600,
     dpi: int = 72,
 ) -> PrecomputedSweep:
@@ -759,6 +764,9 @@ def precomputed_sweep(
         The control to vary.
     values : sequence
         Its values, one frame each.
+    also : mapping, optional
+        Other controls that change together with ``name``: for each, one value per frame
+        (e.g. each kernel at its own matched eta). Shown in the frame label too.
     interval_ms : int, default 600
         Time per frame when playing.
     dpi : int, default 72
@@ -772,7 +780,8 @@ def precomputed_sweep(
     Raises
     ------
     ValueError
-        If ``name`` is not one of the explorer's controls or ``values`` is empty.
+        If ``name`` or a key of ``also`` is not one of the explorer's controls, ``values`` is
+        empty, or a sequence of ``also`` does not hold one value per frame.
     """
     from matplotlib.animation import FuncAnimation
 
@@ -781,6 +790,16 @@ def precomputed_sweep(
     values = list(values)
     if not values:
         raise ValueError("values must hold at least one value, got none")
+    linked = {key: list(column) for key, column in (also or {}).items()}
+    for key, column in linked.items():
+        if key not in explorer.controls or key == name:
+            raise ValueError(
+                f"also: keys must be other controls of {sorted(explorer.controls)}, got {key!r}"
+            )
+        if len(column) != len(values):
+            raise ValueError(
+                f"also[{key!r}] must hold {len(values)} values (one per frame), got {len(column)}"
+            )
     base = explorer.values()
     figure = explorer.figure
     axes = figure.axes[0]  # the label sits inside the first axes, clear of every title
@@ -800,7 +819,7 @@ def precomputed_sweep(
         artist.set_animated(False)  # full frames: every artist drawn by savefig
 
     def frame(k: int) -> list[Artist]:
-        current = {**base, name: values[k]}
+        current = {**base, name: values[k], **{key: column[k] for key, column in linked.items()}}
         explorer._update(**current)
         label.set_text("  ".join(f"{key} = {_shown(value)}" for key, value in current.items()))
         return [label]
@@ -821,6 +840,8 @@ def precomputed_sweep(
             artist.set_animated(True)
         explorer.set(**base)
     shown = ", ".join(_shown(v) for v in values)
+    for key, column in linked.items():
+        shown += f" (with {key} = {', '.join(_shown(v) for v in column)})"
     return PrecomputedSweep(player, f"{explorer.title}: precomputed sweep of {name} over {shown}")
 
 
