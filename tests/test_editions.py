@@ -38,7 +38,7 @@ def assert_answers_removed(instructor, student):
     assert "Answer each with evidence" in student
 
 
-def test_lessons_beyond_the_exercise_keep_their_answers_for_the_instructor():
+def test_quiz_answers_are_for_the_instructor_in_every_lesson():
     tagged = [
         path.name
         for path in INSTRUCTOR
@@ -46,7 +46,8 @@ def test_lessons_beyond_the_exercise_keep_their_answers_for_the_instructor():
             "answers" in c.metadata.get("tags", []) for c in nbformat.read(path, as_version=4).cells
         )
     ]
-    assert tagged == [p.name for p in INSTRUCTOR if p.name[:2] in ("06", "07", "08", "09", "10")]
+    # every lesson's quiz answers are tagged (05's discussion is edited elsewhere)
+    assert set(tagged) >= {p.name for p in INSTRUCTOR if p.name[:2] != "05"}
 
 
 def test_strip_solutions_keeps_the_signature_and_indent():

@@ -361,8 +361,11 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
     figure = Figure(figsize=(9.5, 4.0), layout="constrained")
     ax = figure.add_subplot()
     r = np.linspace(-4.5, 4.5, 1801)
-    # the reference is drawn over the live curve, so it stays visible in the h = 1 frame
-    ax.plot(r, M4(r, 1.0), color="0.15", ls="--", lw=1.3, zorder=3, label="$h = 1$ (reference)")
+    # the reference is drawn over the live curve (last of the dynamic artists, and on top in
+    # the player's full frames), so it stays visible at h = 1
+    (reference,) = ax.plot(
+        r, M4(r, 1.0), color="0.15", ls="--", lw=1.3, zorder=3, label="$h = 1$ (reference)"
+    )
     (line,) = ax.plot([], [], color=OKABE_ITO[0], lw=2.2, label="$W(r, h)$, 1D M4")
     area = ax.add_patch(Polygon(np.zeros((2, 2)), color=OKABE_ITO[0], alpha=0.2, lw=0))
     marks = ax.vlines(
@@ -389,7 +392,8 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
             f"area under W (trapezoid rule, {r.size} points) = {integral:.6f}"
         )
 
-    return Explorer("The M4 kernel W(r, h)", figure, controls, update, [line, area, marks])
+    dynamic = [line, area, marks, reference]
+    return Explorer("The M4 kernel W(r, h)", figure, controls, update, dynamic)
 
 
 TREATMENTS = ("open", "mirror", "periodic", "shepard", "shepard V=1/n")
