@@ -52,7 +52,7 @@ def assert_answers_removed(instructor, student):
     assert "Answer each with evidence" in student
 
 
-def test_lessons_with_answers_keep_them_for_the_instructor():
+def test_quiz_answers_are_for_the_instructor_in_every_lesson():
     tagged = [
         path.name
         for path in INSTRUCTOR
@@ -60,9 +60,7 @@ def test_lessons_with_answers_keep_them_for_the_instructor():
             "answers" in c.metadata.get("tags", []) for c in nbformat.read(path, as_version=4).cells
         )
     ]
-    assert tagged == [
-        p.name for p in INSTRUCTOR if p.name[:2] in ("05", "06", "07", "08", "09", "10")
-    ]
+    assert tagged == [p.name for p in INSTRUCTOR]  # every lesson's answers are tagged
 
 
 def test_solution_blocks_become_the_stub_at_their_indent(tmp_path):

@@ -374,7 +374,11 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
     figure = Figure(figsize=(9.5, 4.0), layout="constrained")
     ax = figure.add_subplot()
     r = np.linspace(-4.5, 4.5, 1801)
-    ax.plot(r, M4(r, 1.0), color="0.5", ls="--", lw=1.5, label="$h = 1$ (reference)")
+    # the reference is drawn over the live curve (last of the dynamic artists, and on top in
+    # the player's full frames), so it stays visible at h = 1
+    (reference,) = ax.plot(
+        r, M4(r, 1.0), color="0.15", ls="--", lw=1.3, zorder=3, label="$h = 1$ (reference)"
+    )
     (line,) = ax.plot([], [], color=OKABE_ITO[0], lw=2.2, label="$W(r, h)$, 1D M4")
     area = ax.add_patch(Polygon(np.zeros((2, 2)), color=OKABE_ITO[0], alpha=0.2, lw=0))
     marks = ax.vlines(
@@ -385,7 +389,7 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
     _style_axes(
         ax,
         "The M4 kernel: the shape scales with h, the area stays 1",
-        "separation r (dimensionless)",
+        "separation r (length, the unit of h)",
         "W(r, h) (1 / length)",
     )
     ax.legend(loc="upper right", fontsize=10)
@@ -401,7 +405,8 @@ def kernel_explorer(h: float = 1.0) -> Explorer:
             f"area under W (trapezoid rule, {r.size} points) = {integral:.6f}"
         )
 
-    return Explorer("The M4 kernel W(r, h)", figure, controls, update, [line, area, marks])
+    dynamic = [line, area, marks, reference]
+    return Explorer("The M4 kernel W(r, h)", figure, controls, update, dynamic)
 
 
 TREATMENTS = ("open", "mirror", "periodic", "shepard", "shepard V=1/n")
@@ -541,8 +546,10 @@ def density_explorer(
             rho = shepard_density(x, h, volumes=volumes, **options) / n
         else:
             rho = density(x, h, boundary=treatment, **options) / n
-        zoom = field_points * 12 / n
-        shown = int(np.searchsorted(x, 13 / n)) + 1  # the zoom shows only the first 12 spacings
+        spacings = min(12, n // 2)  # the zoom: the first 12 spacings, at most half the box
+        edge.set_xlim(0, spacings)
+        zoom = field_points * spacings / n
+        shown = int(np.searchsorted(x, (spacings + 1) / n)) + 1  # only those in the zoom
         marker = "o" if n <= 200 else ""
         shown_values = [rho]
         whole.title.set_text(title_for(treatment))
@@ -583,7 +590,8 @@ def density_explorer(
         zone = edge_zone(x, rho)
         return (
             text + f": interior &rho;/n = {rho[n // 2]:.5f}, "
-            f"edge &rho;/n = {rho[0]:.5f} (deficit {round(100 * zone.depth, 1) + 0.0:.1f} %); "
+            f"edge &rho;/n = {rho[0]:.5f} (deficit 1 - edge/interior = "
+            f"{round(100 * zone.depth, 1) + 0.0:.1f} %); "
             f"{zone.affected} particle(s) at each edge differ from the interior"
         )
 
@@ -805,6 +813,7 @@ def precomputed_sweep(
     name: str,
     values: Sequence[Any],
     *,
+    also: Mapping[str, Sequence[Any]] | None = None,
     interval_ms: int = 600,
     dpi: int = 72,
 ) -> PrecomputedSweep:
@@ -825,6 +834,9 @@ def precomputed_sweep(
         The control to vary.
     values : sequence
         Its values, one frame each.
+    also : mapping, optional
+        Other controls that change together with ``name``: for each, one value per frame
+        (e.g. each kernel at its own matched eta). Shown in the frame label too.
     interval_ms : int, default 600
         Time per frame when playing.
     dpi : int, default 72
@@ -838,7 +850,8 @@ def precomputed_sweep(
     Raises
     ------
     ValueError
-        If ``name`` is not one of the explorer's controls or ``values`` is empty.
+        If ``name`` or a key of ``also`` is not one of the explorer's controls, ``values`` is
+        empty, or a sequence of ``also`` does not hold one value per frame.
     """
     from matplotlib.animation import FuncAnimation
 
@@ -847,6 +860,16 @@ def precomputed_sweep(
     values = list(values)
     if not values:
         raise ValueError("values must hold at least one value, got none")
+    linked = {key: list(column) for key, column in (also or {}).items()}
+    for key, column in linked.items():
+        if key not in explorer.controls or key == name:
+            raise ValueError(
+                f"also: keys must be other controls of {sorted(explorer.controls)}, got {key!r}"
+            )
+        if len(column) != len(values):
+            raise ValueError(
+                f"also[{key!r}] must hold {len(values)} values (one per frame), got {len(column)}"
+            )
     base = explorer.values()
     figure = explorer.figure
     width = max(40, int(figure.get_figwidth() * 12))  # characters per title line, fontsize 10
@@ -858,8 +881,8 @@ def precomputed_sweep(
     y_ranges = [ax.get_ylim() for ax in figure.axes]  # put back afterwards
     # a first pass: every frame's title, and y-ranges that hold every frame's data
     frames, ranges = [], [[np.inf, -np.inf] for _ in figure.axes]
-    for value in values:
-        current = {**base, name: value}
+    for k, value in enumerate(values):
+        current = {**base, name: value, **{key: column[k] for key, column in linked.items()}}
         frames.append((current, heading(current, explorer._update(**current))))
         for limits, ax in zip(ranges, figure.axes, strict=True):
             low, high = ax.get_ylim()
@@ -894,6 +917,8 @@ def precomputed_sweep(
         original_dpi = figure.dpi
         figure.set_dpi(dpi)
         shown = ", ".join(_shown(v) for v in values)
+        for key, column in linked.items():
+            shown += f" (with {key} = {', '.join(_shown(v) for v in column)})"
         summary = f"{explorer.title}: precomputed sweep of {name} over {shown}"
         caption = f"{summary}, one frame each."
         described = f"{caption} {describe_figure(figure)}"
