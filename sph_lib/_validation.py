@@ -18,6 +18,14 @@ library forms stays a finite, normal float with most of its digits:
   largest h is at least ``MASS_PER_LENGTH_MIN`` = 1e-300, so no density underflows.
 
 With these, :math:`|x|/h`, :math:`m/h` and every density are finite.
+
+For the gas dynamics (:mod:`sph_lib.riemann`, :mod:`sph_lib.hydro`):
+
+* a state (rho, u, p) has rho and p in [``STATE_MIN``, ``STATE_MAX``] = [1e-30, 1e30] and
+  :math:`|u| \\le` ``VELOCITY_MAX`` = 1e30, so sound speeds, star pressures
+  (:math:`\\sim \\rho\\, \\Delta u^2 \\le` 1e91) and energies stay finite;
+* gamma lies in [1 + ``GAMMA_EXCESS_MIN``, ``GAMMA_MAX``] = [1 + 1e-6, 10]: closer to 1,
+  2 / (gamma - 1) and u = p / ((gamma - 1) rho) lose their digits.
 """
 
 from __future__ import annotations
@@ -32,15 +40,23 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "GAMMA_EXCESS_MIN",
+    "GAMMA_MAX",
     "MASS_MAX",
     "MASS_PER_LENGTH_MIN",
     "POSITION_MAX",
     "RESOLUTION",
     "SCALE_MAX",
     "SCALE_MIN",
+    "STATE_MAX",
+    "STATE_MIN",
+    "VELOCITY_MAX",
+    "as_bounded_scalar",
     "as_box",
+    "as_callable",
     "as_choice",
     "as_count",
+    "as_gamma",
     "as_length_array",
     "as_mass_array",
     "as_masses",
@@ -49,6 +65,7 @@ __all__ = [
     "as_positive_scalar",
     "as_real_array",
     "as_smoothing_lengths",
+    "as_state",
     "check_allocation",
     "check_mass_per_length",
     "check_resolved",
@@ -67,6 +84,16 @@ MASS_MAX = 1e100
 """Largest accepted mass."""
 MASS_PER_LENGTH_MIN = 1e-300
 """Smallest accepted (positive mass) / (largest h): below it a density would underflow."""
+STATE_MIN = 1e-30
+"""Smallest accepted density or pressure of a gas state."""
+STATE_MAX = 1e30
+"""Largest accepted density or pressure of a gas state."""
+VELOCITY_MAX = 1e30
+"""Largest accepted :math:`|u|` of a gas state."""
+GAMMA_MAX = 10.0
+"""Largest accepted ratio of specific heats."""
+GAMMA_EXCESS_MIN = 1e-6
+"""Smallest accepted gamma - 1."""
 _TINY = float(np.finfo(float).tiny)
 
 
@@ -92,8 +119,8 @@ def ndim(value: Any) -> int:
         return -1
 
 
-def as_count(value: Any, name: str, minimum: int) -> int:
-    """Return ``value`` as an ``int`` of at least ``minimum``, or raise ``ValueError``."""
+def as_count(value: Any, name: str, minimum: int, maximum: int | None = None) -> int:
+    """Return ``value`` as an ``int`` of at least ``minimum`` (and at most ``maximum``)."""
     if isinstance(value, bool | np.bool_):
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     try:
@@ -104,6 +131,8 @@ def as_count(value: Any, name: str, minimum: int) -> int:
         ) from None
     if count < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {count}")
+    if maximum is not None and count > maximum:
+        raise ValueError(f"{name} must be an integer <= {maximum}, got {count}")
     return count
 
 
@@ -142,6 +171,27 @@ def as_positive_scalar(value: Any, name: str) -> float:
             f"{name} must be between {SCALE_MIN:g} and {SCALE_MAX:g}, got {number!r} "
             f"(outside this range the kernel's sigma/h^d would overflow or lose its digits)"
         )
+    return number
+
+
+def as_bounded_scalar(
+    value: Any, name: str, low: float, high: float, *, open_low: bool = False
+) -> float:
+    """Return ``value`` as a finite float in [low, high] ((low, high] if ``open_low``).
+
+    The same refusals as :func:`as_positive_scalar` (strings, booleans, complex numbers,
+    arrays, numbers beyond the float range), for parameters with a range of their own (a
+    Courant factor, a viscosity, a position).
+    """
+    bracket = "(" if open_low else "["
+    rule = f"a finite number in {bracket}{low:g}, {high:g}]"
+    number = _as_real_number(value, name, rule)
+    above_low = number > low if open_low else number >= low
+    if not (math.isfinite(number) and above_low):
+        sign = ">" if open_low else ">="
+        raise ValueError(f"{name} must be a finite number {sign} {low:g}, got {number!r}")
+    if number > high:
+        raise ValueError(f"{name} must be at most {high:g}, got {number!r}")
     return number
 
 
@@ -330,6 +380,56 @@ def as_choice(value: Any, name: str, choices: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in choices:
         raise ValueError(f"{name} must be one of {', '.join(choices)}, got {_describe(value)}")
     return value
+
+
+def as_callable(value: Any, name: str, what: str = "a callable") -> Any:
+    """Return ``value`` if it can be called (a function of x, a profile), else a ``ValueError``."""
+    if not callable(value) or isinstance(value, type):
+        raise ValueError(f"{name} must be {what}, got {_describe(value)}")
+    return value
+
+
+def as_state(value: Any, name: str) -> tuple[float, float, float]:
+    """Return a gas state (rho, u, p) as three floats, or a ``ValueError`` naming ``name``.
+
+    rho and p must lie in [``STATE_MIN``, ``STATE_MAX``], :math:`|u|` up to ``VELOCITY_MAX``;
+    the refusals of :func:`as_real_array` (strings, booleans, complex, masked entries) apply.
+    """
+    rule = "three numbers (rho, u, p)"
+    if _is_text(value) or ndim(value) != 1 or np.shape(value) != (3,):
+        raise ValueError(f"{name} must be {rule}, got {_describe(value)}")
+    if np.ma.isMaskedArray(value):
+        value = as_real_array(value, name, rule)  # refuses masked entries, by name
+    items = [_as_real_number(v, name, rule) for v in np.asarray(value, dtype=object)]
+    rho, u, p = items
+    for symbol, noun, number in (("rho", "density", rho), ("p", "pressure", p)):
+        if not (math.isfinite(number) and number > 0):
+            raise ValueError(
+                f"{name} {noun} must be a finite number > 0, got {symbol} = {number!r}"
+            )
+        if not STATE_MIN <= number <= STATE_MAX:
+            raise ValueError(
+                f"{name} {noun} must be between {STATE_MIN:g} and {STATE_MAX:g}, got "
+                f"{symbol} = {number!r} (beyond, sound speeds and star pressures overflow)"
+            )
+    if not math.isfinite(u):
+        raise ValueError(f"{name} velocity must be finite, got u = {u!r}")
+    if abs(u) > VELOCITY_MAX:
+        raise ValueError(f"{name} velocity must be within +-{VELOCITY_MAX:g}, got u = {u!r}")
+    return rho, u, p
+
+
+def as_gamma(value: Any, name: str = "gamma") -> float:
+    """Return a ratio of specific heats in [1 + ``GAMMA_EXCESS_MIN``, ``GAMMA_MAX``]."""
+    gamma = as_positive_scalar(value, name)
+    if gamma <= 1.0:
+        raise ValueError(f"{name} must be > 1 for an ideal gas, got {gamma!r}")
+    if gamma - 1.0 < GAMMA_EXCESS_MIN or gamma > GAMMA_MAX:
+        raise ValueError(
+            f"{name} must be between 1 + {GAMMA_EXCESS_MIN:g} and {GAMMA_MAX:g}, got {gamma!r} "
+            f"(closer to 1, 2 / (gamma - 1) and p / ((gamma - 1) rho) lose their digits)"
+        )
+    return gamma
 
 
 def check_resolved(

@@ -292,9 +292,13 @@ def adaptive_smoothing_lengths(
     sources, source_masses, real = _with_ghosts(xs, ms, ghost_reach, boundary, box)
     _, source_h, _ = _with_ghosts(xs, h, ghost_reach, boundary, box)
     reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
-    rho = sigma / h * pair_sums(
-        sources, source_masses[np.newaxis], 1.0 / source_h, reach, terms[:1], real
-    )[0, real]
+    rho = (
+        sigma
+        / h
+        * pair_sums(sources, source_masses[np.newaxis], 1.0 / source_h, reach, terms[:1], real)[
+            0, real
+        ]
+    )
     if order is not None:
         h_out, rho_out = np.empty_like(h), np.empty_like(rho)
         h_out[order], rho_out[order] = h, rho

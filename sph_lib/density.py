@@ -24,6 +24,7 @@ from ._validation import (
     _is_text,
     as_box,
     as_choice,
+    as_count,
     as_masses,
     as_positions,
     as_positive_scalar,
@@ -53,6 +54,7 @@ __all__ = [
 
 BOUNDARIES = ("open", "mirror", "periodic")
 """Boundary treatments of :func:`density`: none, ghosts mirrored at the walls, or wrapped."""
+
 
 def density(
     x: Any,
@@ -405,6 +407,10 @@ def shepard_density(
     return np.divide(rho, kernel_sum, out=np.zeros_like(rho), where=kernel_sum > 0)
 
 
+_TOP_HAT_POINTS_MAX = 10**7
+"""Most trapezoid nodes :func:`smoothed_top_hat` accepts (the error is at round-off long before)."""
+
+
 def smoothed_top_hat(
     at: Any,
     h: Any,
@@ -434,8 +440,8 @@ def smoothed_top_hat(
     box : tuple of float, default (0.0, 1.0)
         The top-hat's edges (a, b).
     points : int, default 4001
-        Nodes of the trapezoid rule over the part of the support inside the box, >= 101
-        (the error is below 1e-7 with the default).
+        Nodes of the trapezoid rule over the part of the support inside the box, an integer
+        from 101 to 10**7 (the error is below 1e-7 with the default).
 
     Returns
     -------
@@ -446,7 +452,7 @@ def smoothed_top_hat(
     ------
     ValueError
         If ``at`` holds NaN or inf, ``h`` is not > 0, ``box`` is not (a, b) with a < b, or
-        ``points`` is below 101.
+        ``points`` is not an integer from 101 to 10**7.
 
     Examples
     --------
@@ -457,15 +463,15 @@ def smoothed_top_hat(
     h = as_positive_scalar(h, "h")
     kernel = get_kernel(kernel)
     a, b = as_box(box)
-    if int(points) != points or points < 101:
-        raise ValueError(f"points must be an integer >= 101, got {points!r}")
+    points = as_count(points, "points", minimum=101, maximum=_TOP_HAT_POINTS_MAX)
     reach = kernel.support * h
     lower = np.clip(targets - reach, a, b)
     upper = np.clip(targets + reach, a, b)
-    fraction = np.linspace(0.0, 1.0, int(points))
+    fraction = np.linspace(0.0, 1.0, points)
     result = np.empty(targets.size)
-    for start in range(0, targets.size, 256):  # 256 x points nodes at a time
-        block = slice(start, start + 256)
+    rows = max(1, (1 << 20) // points)  # about 1e6 nodes at a time (256 rows at the default)
+    for start in range(0, targets.size, rows):
+        block = slice(start, start + rows)
         nodes = lower[block, None] + (upper - lower)[block, None] * fraction
         values = kernel(targets[block, None] - nodes, h)
         result[block] = np.trapezoid(values, nodes, axis=1)

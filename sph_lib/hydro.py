@@ -57,15 +57,26 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_count, as_positive_scalar
+from ._validation import (
+    _describe,
+    as_bounded_scalar,
+    as_box,
+    as_count,
+    as_gamma,
+    as_positive_scalar,
+    as_real_array,
+    as_state,
+    check_allocation,
+)
 from .adaptive import newton_update
 from .kernels import Kernel, get_kernel
 from .neighbours import sorted_order
-from .riemann import _as_gamma, _as_state, exact_riemann
+from .riemann import exact_riemann
 
 __all__ = [
     "BOX",
     "MAX_COURANT",
+    "MAX_DISSIPATION",
     "SPHState",
     "ShockTubeParticles",
     "ShockTubeRun",
@@ -83,6 +94,15 @@ MAX_COURANT = 0.6
 """Largest Courant factor accepted. Measured on Sod, n_left = 200, to t = 0.2: the energy error
 is 1e-5 at C = 0.3 and 0.5, 1e-4 at 0.6, then 9e-3 at 0.8 and 1.1e-2 at 1.0, where only the force
 limit on dt keeps the run from blowing up and the L1 errors grow by 60-70 %."""
+
+MAX_DISSIPATION = {"alpha": 2.0, "beta": 4.0, "alpha_u": 2.0}
+"""Largest alpha, beta and alpha_u accepted (twice the defaults). The time step does not grow
+with them, so stronger dissipation needs a smaller step: measured on Sod, n_left = 100, to
+t = 0.2, alpha = 5, beta = 10, alpha_u = 5 drives u negative at t = 0.022."""
+
+_BYTES_PER_PARTICLE = 4096
+"""Memory per particle of a run (pair lists with their margin, temporaries), an upper bound of
+the peak measured at n_left = 2e4 (tracemalloc), used to refuse a run before allocating it."""
 
 _MARGIN = 1.25  # pairs are searched to 1.25 x the support so h may grow before a rebuild
 _H_TOLERANCE = 1e-6  # relative change of h at which the density iteration stops
@@ -232,19 +252,6 @@ class SPHState:
     pairs: int
 
 
-def _non_negative(value: Any, name: str) -> float:
-    """``value`` as a finite float >= 0 (0 switches a dissipation term off)."""
-    if isinstance(value, bool | np.bool_):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}") from None
-    if not (math.isfinite(number) and number >= 0.0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {number!r}")
-    return number
-
-
 def _min_per_side(kernel: Kernel, eta: float) -> int:
     """Particles each side needs: two kernel diameters, 2 * ceil(2 R eta)."""
     return 2 * math.ceil(2.0 * kernel.support * eta)
@@ -287,18 +294,25 @@ def shock_tube_particles(
     >>> x.size, m, float(x[400] - x[399]) > 0
     (450, 0.00125, True)
     """
-    (rho_l, v_l, p_l), (rho_r, v_r, p_r) = _as_state(left, "left"), _as_state(right, "right")
-    gamma = _as_gamma(gamma)
+    (rho_l, v_l, p_l), (rho_r, v_r, p_r) = as_state(left, "left"), as_state(right, "right")
+    gamma = as_gamma(gamma)
+    minimum = as_count(minimum, "minimum", minimum=2)
     n_left = as_count(n_left, "n_left", minimum=minimum)
+    check_allocation(n_left * _BYTES_PER_PARTICLE, "n_left", n_left)  # before any float of it
     half = 0.5
     m = rho_l * half / n_left
     n_right = round(half * rho_r / m)
+    densities = f"left rho = {rho_l!r}, right rho = {rho_r!r}"
     if n_right < minimum:
         need = math.ceil(minimum * rho_l / rho_r)
         raise ValueError(
             f"n_left must be >= {need} for these densities: n_left={n_left} leaves "
-            f"{n_right} particle(s) on the right (need >= {minimum})"
+            f"{n_right} particle(s) on the right (need >= {minimum}; {densities})"
         )
+    try:
+        check_allocation((n_left + n_right) * _BYTES_PER_PARTICLE, "n_left", n_left)
+    except ValueError as error:
+        raise ValueError(f"{error} ({n_left + n_right} particles: {densities})") from None
     dx_l, dx_r = half / n_left, half / n_right
     x = np.concatenate(
         [-half + (np.arange(n_left) + 0.5) * dx_l, (np.arange(n_right) + 0.5) * dx_r]
@@ -554,6 +568,53 @@ def sph_derivatives(
     )
 
 
+def _as_snapshot_times(snapshots: Any, t_end: float) -> list[float]:
+    """The requested snapshot times, ascending, each in [0, t_end]."""
+    if snapshots is None:
+        return []
+    times = as_real_array(snapshots, "snapshots", "times")
+    if times.ndim > 1:
+        raise ValueError(f"snapshots must be a sequence of times, got shape {times.shape}")
+    for t in sorted(float(t) for t in np.atleast_1d(times)):
+        if not 0.0 <= t <= t_end:
+            raise ValueError(f"snapshots must lie in [0, t_end={t_end!r}], got {t!r}")
+    return sorted(float(t) for t in np.atleast_1d(times))
+
+
+def _check_steps(
+    left: tuple[float, float, float],
+    right: tuple[float, float, float],
+    gamma: float,
+    eta: float,
+    courant: float,
+    t_end: float,
+    max_steps: int,
+    n_left: int,
+    n_right: int,
+) -> None:
+    """Refuse a run whose very first time step already needs more than ``max_steps`` steps.
+
+    The first step is at most :math:`C h_a / v_{\\rm sig,a}` for every particle a: one in the
+    interior of each side (the sound speed), the one at each wall (its mirror ghost approaches
+    at twice its speed into the wall) and the pair across the diaphragm.
+    """
+    (rho_l, v_l, p_l), (rho_r, v_r, p_r) = left, right
+    c_l, c_r = math.sqrt(gamma * p_l / rho_l), math.sqrt(gamma * p_r / rho_r)
+    h_l, h_r = eta * 0.5 / n_left, eta * 0.5 / n_right
+    dt = courant * min(
+        h_l / (c_l + 4.0 * max(0.0, -v_l)),
+        h_r / (c_r + 4.0 * max(0.0, v_r)),
+        max(h_l, h_r) / (max(c_l, c_r) + 2.0 * max(0.0, v_l - v_r)),
+    )
+    dt *= 1.01  # h converges to within its tolerance, not exactly to eta dx
+    if t_end / dt > max_steps:
+        raise ValueError(
+            f"max_steps = {max_steps} is too few for t_end = {t_end!r}: the first time step is "
+            f"at most {dt:.3g} (set by left, right, gamma, n_left, eta and courant), so the "
+            f"run needs at least {t_end / dt:.3g} steps"
+        )
+
+
 def run_shock_tube(
     left: Any = (1.0, 0.0, 1.0),
     right: Any = (0.125, 0.0, 0.1),
@@ -621,29 +682,38 @@ def run_shock_tube(
     >>> run.x.size, run.final.t, run.energy_error < 1e-3
     (112, 0.05, True)
     """
-    left, right = _as_state(left, "left"), _as_state(right, "right")
-    gamma = _as_gamma(gamma)
+    left, right = as_state(left, "left"), as_state(right, "right")
+    gamma = as_gamma(gamma)
     t_end = as_positive_scalar(t_end, "t_end")
     kernel = get_kernel(kernel)
     eta = as_positive_scalar(eta, "eta")
     self_term = kernel.normalisation(1) * float(kernel.shape(np.zeros(1))[0])
     if eta <= self_term:
         raise ValueError(f"eta must exceed sigma_1 w(0) = {self_term:.4g}, got {eta!r}")
-    alpha, beta = _non_negative(alpha, "alpha"), _non_negative(beta, "beta")
-    alpha_u = _non_negative(alpha_u, "alpha_u")
+    alpha, beta, alpha_u = (
+        as_bounded_scalar(value, name, 0.0, MAX_DISSIPATION[name])
+        for name, value in (("alpha", alpha), ("beta", beta), ("alpha_u", alpha_u))
+    )
     courant = as_positive_scalar(courant, "courant")
     if courant > MAX_COURANT:
         raise ValueError(
             f"courant must be in (0, {MAX_COURANT}] for a stable leapfrog, got {courant!r}"
         )
     max_steps = as_count(max_steps, "max_steps", minimum=1)
-    times_wanted = sorted(float(t) for t in (snapshots or ()))
-    for t in times_wanted:
-        if not (math.isfinite(t) and 0.0 <= t <= t_end):
-            raise ValueError(f"snapshots must lie in [0, t_end={t_end!r}], got {t!r}")
+    times_wanted = _as_snapshot_times(snapshots, t_end)
     minimum = _min_per_side(kernel, eta)
-    x, v, u, m = shock_tube_particles(left, right, n_left, gamma, minimum=minimum)
+    n_left = as_count(n_left, "n_left", minimum=2)
+    if n_left < minimum:
+        raise ValueError(
+            f"n_left must be an integer >= {minimum}, got {n_left} (two kernel diameters per "
+            f"side for kernel {kernel.name} at eta = {eta!r})"
+        )
+    try:
+        x, v, u, m = shock_tube_particles(left, right, n_left, gamma, minimum=minimum)
+    except ValueError as error:
+        raise ValueError(f"{error}; kernel {kernel.name}, eta = {eta!r}") from None
     n_right = x.size - n_left
+    _check_steps(left, right, gamma, eta, courant, t_end, max_steps, n_left, n_right)
     dx0 = np.where(x < 0, 0.5 / n_left, 0.5 / n_right)
     options = dict(gamma=gamma, kernel=kernel, eta=eta, alpha=alpha, beta=beta)
     options.update(alpha_u=alpha_u, courant=courant)
@@ -704,7 +774,10 @@ def run_shock_tube(
         if landed and t >= t_end:
             break
     else:
-        raise RuntimeError(f"run_shock_tube: t_end not reached in max_steps={max_steps}")
+        raise ValueError(
+            f"max_steps = {max_steps} is too few for t_end = {t_end!r}: the run reached "
+            f"t = {t:g} (the last step was {dt:.3g})"
+        )
     settings = dict(kernel=kernel.name, eta=eta, alpha=alpha, beta=beta, alpha_u=alpha_u)
     settings.update(courant=courant, n_left=n_left, n_right=n_right)
     return ShockTubeRun(
@@ -718,6 +791,20 @@ def run_shock_tube(
         gamma=gamma,
         settings=settings,
     )
+
+
+def _checked_snapshot(run: Any, particles: Any) -> ShockTubeParticles:
+    """The snapshot to measure or draw: ``particles``, or the final one of ``run``."""
+    if not isinstance(run, ShockTubeRun):
+        raise ValueError(f"run must be a ShockTubeRun from run_shock_tube, got {_describe(run)}")
+    if particles is None:
+        return run.final
+    if not isinstance(particles, ShockTubeParticles):
+        raise ValueError(
+            f"particles must be a snapshot of the run (ShockTubeParticles) or None, "
+            f"got {_describe(particles)}"
+        )
+    return particles
 
 
 def l1_errors(
@@ -742,9 +829,21 @@ def l1_errors(
     -------
     dict
         ``rho``, ``v``, ``p``, ``u`` errors and ``count``, the particles measured.
+
+    Raises
+    ------
+    ValueError
+        If ``run`` or ``particles`` is not what :func:`run_shock_tube` returns, or ``window``
+        is not (a, b) with a < b or holds no particle.
     """
-    snap = run.final if particles is None else particles
-    inside = (snap.x > window[0]) & (snap.x < window[1])
+    snap = _checked_snapshot(run, particles)
+    a, b = as_box(window, "window")
+    inside = (snap.x > a) & (snap.x < b)
+    if not inside.any():
+        raise ValueError(
+            f"window ({a!r}, {b!r}) holds no particle: they lie in "
+            f"[{float(snap.x[0])!r}, {float(snap.x[-1])!r}]"
+        )
     exact = exact_riemann(snap.x[inside], snap.t, run.left, run.right, run.gamma)
     return {
         "rho": float(np.mean(np.abs(snap.rho[inside] - exact.rho))),

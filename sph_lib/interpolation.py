@@ -60,7 +60,9 @@ def _as_field(value: Any, count: int, name: str = "A") -> np.ndarray:
     """One finite value of the field per particle."""
     values = as_positions(value, name, minimum=0)
     if values.size != count:
-        raise ValueError(f"{name} must hold one value per particle ({count}), got {values.size}")
+        raise ValueError(
+            f"{name} must hold one value per particle of x ({count}), got {values.size}"
+        )
     return values
 
 

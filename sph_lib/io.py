@@ -348,9 +348,7 @@ def read_results(path: str | os.PathLike[str]) -> DensitySweep:
     mass = _header_value(source, fields, "mass", _mass)
     etas = _header_value(source, fields, "eta", _positive_numbers)
     hs = _header_value(source, fields, "h", _positive_numbers)
-    kernel = _header_value(
-        source, fields, "kernel", lambda t: get_kernel(t.split(",")[0].strip())
-    )
+    kernel = _header_value(source, fields, "kernel", lambda t: get_kernel(t.split(",")[0].strip()))
     if len(hs) != len(etas):
         raise ValueError(
             f"{source}: line {fields['h'][0]}: header has {len(etas)} eta but {len(hs)} h"

@@ -12,6 +12,7 @@ from ._validation import (
     SCALE_MIN,
     _as_real_number,
     as_box,
+    as_callable,
     as_count,
     as_positions,
     as_positive_scalar,
@@ -135,6 +136,8 @@ def random_positions(n: int, seed: int) -> np.ndarray:
 
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(8)
+_EQUAL_MASS_BYTES = 512
+"""Bytes per particle while :func:`equal_mass_positions` refines them (8 Gauss nodes each)."""
 _CELLS = 4096
 """Cells of the table of the cumulative mass; each is integrated by 8-point Gauss-Legendre."""
 
@@ -177,13 +180,16 @@ def equal_mass_positions(
     >>> [round(float(v), 12) for v in x]
     [0.125, 0.375, 0.625, 0.875]
     """
-    if not callable(density_profile):
-        raise ValueError(f"density_profile must be a callable rho(x), got {density_profile!r}")
-    n = as_count(n, "n", minimum=2)
+    density_profile = as_callable(density_profile, "density_profile", "a callable rho(x)")
+    n = _particle_count(n)
+    check_allocation(_EQUAL_MASS_BYTES * n, "n", n)
     a, b = as_box(box)
 
     def profile(points: np.ndarray) -> np.ndarray:
-        values = np.asarray(density_profile(points), dtype=float)
+        values = np.asarray(density_profile(points))
+        if values.dtype.kind not in "iuf":
+            raise ValueError(f"density_profile must return real numbers, got dtype {values.dtype}")
+        values = values.astype(float)
         if values.shape != points.shape:
             raise ValueError(
                 f"density_profile must return one value per point (shape {points.shape}), "
@@ -295,8 +301,7 @@ def smoothing_length(x: Any, eta: float) -> float:
         )
     h = eta * mean_nearest
     told = (
-        f"eta = {eta!r} times the mean nearest-neighbour distance {mean_nearest!r} "
-        f"gives h = {h!r}"
+        f"eta = {eta!r} times the mean nearest-neighbour distance {mean_nearest!r} gives h = {h!r}"
     )
     if not SCALE_MIN <= h <= SCALE_MAX:
         raise ValueError(

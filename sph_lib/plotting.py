@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._validation import _describe
+from ._validation import _as_real_number, _describe, ndim
 from .density import DensitySweep
 
 if TYPE_CHECKING:
@@ -99,8 +99,10 @@ def plot_density_sweep(
     sweep = _checked_sweep(sweep)
     if ax is not None and not isinstance(ax, Axes):
         raise ValueError(f"ax must be matplotlib Axes or None, got {_describe(ax)}")
-    if edge_zoom is not None and not 0.0 < edge_zoom <= 1.0:
-        raise ValueError(f"edge_zoom must be in (0, 1], got {edge_zoom!r}")
+    if edge_zoom is not None:
+        edge_zoom = _as_real_number(edge_zoom, "edge_zoom", "a number in (0, 1]")
+        if not 0.0 < edge_zoom <= 1.0:
+            raise ValueError(f"edge_zoom must be in (0, 1], got {edge_zoom!r}")
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -196,10 +198,25 @@ def plot_shock_tube(
     -------
     numpy.ndarray
         The four axes.
+
+    Raises
+    ------
+    ValueError
+        If ``run`` or ``particles`` is not what :func:`~sph_lib.hydro.run_shock_tube` returns,
+        ``axes`` is not four matplotlib Axes or ``label`` is not a string.
     """
+    from matplotlib.axes import Axes
+
+    from .hydro import _checked_snapshot
     from .riemann import exact_riemann
 
-    snap = run.final if particles is None else particles
+    snap = _checked_snapshot(run, particles)
+    if not isinstance(label, str):
+        raise ValueError(f"label must be a string, got {_describe(label)}")
+    if axes is not None:
+        given = np.asarray(axes, dtype=object).ravel() if ndim(axes) >= 0 else None
+        if given is None or given.size != 4 or not all(isinstance(a, Axes) for a in given):
+            raise ValueError(f"axes must be 4 matplotlib Axes or None, got {_describe(axes)}")
     if axes is None:
         import matplotlib.pyplot as plt
 

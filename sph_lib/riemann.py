@@ -32,33 +32,25 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_positive_scalar
+from ._validation import (
+    POSITION_MAX,
+    SCALE_MAX,
+    SCALE_MIN,
+    _as_real_number,
+    as_bounded_scalar,
+    as_gamma,
+    as_positions,
+    as_state,
+)
 
 __all__ = ["RiemannSolution", "exact_riemann", "pressure_function", "star_state"]
 
 State = tuple[float, float, float]
 
-
-def _as_state(value: Any, name: str) -> State:
-    """(rho, u, p) as three floats with rho > 0 and p > 0, or a ValueError naming ``name``."""
-    try:
-        rho, u, p = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be three numbers (rho, u, p), got {value!r}") from None
-    if not (math.isfinite(rho) and rho > 0):
-        raise ValueError(f"{name} density must be a finite number > 0, got rho = {rho!r}")
-    if not math.isfinite(u):
-        raise ValueError(f"{name} velocity must be finite, got u = {u!r}")
-    if not (math.isfinite(p) and p > 0):
-        raise ValueError(f"{name} pressure must be a finite number > 0, got p = {p!r}")
-    return rho, u, p
-
-
-def _as_gamma(gamma: Any) -> float:
-    gamma = as_positive_scalar(gamma, "gamma")
-    if gamma <= 1.0:
-        raise ValueError(f"gamma must be > 1 for an ideal gas, got {gamma!r}")
-    return gamma
+NEAR_VACUUM = 1e-12
+"""Smallest star pressure accepted, relative to the smaller initial pressure: below it the
+states are refused as (nearly) vacuum generating, since rho* and c* would lose their digits."""
+_P_CEILING = 1e300  # the Newton iteration starts at most here
 
 
 def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float, float]:
@@ -127,7 +119,15 @@ def star_state(
     >>> round(p, 5), round(u, 5)
     (0.30313, 0.92745)
     """
-    left, right, gamma = _as_state(left, "left"), _as_state(right, "right"), _as_gamma(gamma)
+    left, right, gamma = as_state(left, "left"), as_state(right, "right"), as_gamma(gamma)
+    tolerance = as_bounded_scalar(tolerance, "tolerance", 1e-15, 0.1)
+    return _star_state(left, right, gamma, tolerance)
+
+
+def _star_state(
+    left: State, right: State, gamma: float, tolerance: float = 1e-12
+) -> tuple[float, float, int]:
+    """:func:`star_state` for checked states."""
     (rho_l, u_l, p_l), (rho_r, u_r, p_r) = left, right
     c_l, c_r = math.sqrt(gamma * p_l / rho_l), math.sqrt(gamma * p_r / rho_r)
     du = u_r - u_l
@@ -138,16 +138,27 @@ def star_state(
             f"2 (c_L + c_R) / (gamma - 1) = {critical:.6g} <= u_R - u_L = {du:.6g}; "
             f"there is no star state"
         )
-    # two-rarefaction guess (Toro eq. 4.46): exact when both waves are rarefactions
+    # two-rarefaction guess (Toro eq. 4.46): exact when both waves are rarefactions, and an
+    # upper bound of p* otherwise (the shock branch of f lies above the rarefaction branch);
+    # in logarithms, since 1/z = 2 gamma / (gamma - 1) can be large
     z = (gamma - 1.0) / (2.0 * gamma)
-    p = ((c_l + c_r - 0.5 * (gamma - 1.0) * du) / (c_l / p_l**z + c_r / p_r**z)) ** (1.0 / z)
+    ratio = (c_l + c_r - 0.5 * (gamma - 1.0) * du) / (c_l / p_l**z + c_r / p_r**z)
+    log_p = math.log(ratio) / z
+    smallest = min(p_l, p_r)
+    if log_p < math.log(NEAR_VACUUM * smallest):  # then p* is this guess, both rarefactions
+        raise ValueError(
+            f"left, right: these states nearly generate vacuum: the star pressure "
+            f"p* = exp({log_p:.6g}) is below {NEAR_VACUUM:g} of the smaller pressure "
+            f"{smallest!r}, where the star densities lose all their digits"
+        )
+    p = math.exp(min(log_p, math.log(_P_CEILING)))
     p = max(p, 1e-14 * max(p_l, p_r))
     for iterations in range(1, 101):  # noqa: B007 - returned below
         f_l, df_l = pressure_function(p, left, gamma)
         f_r, df_r = pressure_function(p, right, gamma)
         new = p - (f_l + f_r + du) / (df_l + df_r)
-        if new <= 0.0:  # keep the pressure positive (near-vacuum middle states)
-            new = 0.1 * p
+        # keep the pressure positive (near-vacuum middle states): at most a tenfold drop
+        new = max(new, 0.1 * p)
         change = 2.0 * abs(new - p) / (new + p)
         p = new
         if change < tolerance:
@@ -275,21 +286,19 @@ def exact_riemann(
     >>> np.round(sod.rho, 4).tolist()
     [1.0, 0.6029, 0.2656, 0.125]
     """
-    left, right, gamma = _as_state(left, "left"), _as_state(right, "right"), _as_gamma(gamma)
-    try:
-        t = float(t)
-    except (TypeError, ValueError):
-        raise ValueError(f"t must be a finite number >= 0, got {t!r}") from None
+    left, right, gamma = as_state(left, "left"), as_state(right, "right"), as_gamma(gamma)
+    t = _as_real_number(t, "t", "a finite number >= 0")
     if not (math.isfinite(t) and t >= 0.0):
         raise ValueError(f"t must be a finite number >= 0, got {t!r}")
-    x0 = float(x0)
-    if not math.isfinite(x0):
-        raise ValueError(f"x0 must be finite, got {x0!r}")
-    x = np.atleast_1d(np.asarray(x, dtype=float))
-    if not np.isfinite(x).all():
-        raise ValueError("x must be finite: it holds NaN or inf")
+    if 0.0 < t < SCALE_MIN or t > SCALE_MAX:
+        raise ValueError(
+            f"t must be 0 or between {SCALE_MIN:g} and {SCALE_MAX:g}, got {t!r} "
+            f"((x - x0) / t would overflow)"
+        )
+    x0 = as_bounded_scalar(x0, "x0", -POSITION_MAX, POSITION_MAX)
+    x = as_positions(x, "x", minimum=1)
 
-    p_star, u_star, _ = star_state(left, right, gamma)
+    p_star, u_star, _ = _star_state(left, right, gamma)
     rho_sl = _star_density(left[0], left[2], p_star, gamma)
     rho_sr = _star_density(right[0], right[2], p_star, gamma)
     left_head, left_tail = _wave_speeds(left, -1.0, p_star, u_star, rho_sl, gamma)

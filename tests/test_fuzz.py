@@ -54,10 +54,15 @@ SWEEP = sph.sweep_eta(X, [1.0, 2.0])
 SOD = ((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
 
 
+# A short shock-tube run: 80 + 10 particles (the fewest M4 at eta = 1.2 allows for Sod) for a
+# few steps; max_steps keeps a fuzzed value that asks for a long run to a refusal up front.
+SHOCK_TUBE = {"n_left": 80, "t_end": 0.005, "max_steps": 20}
+
+
 @functools.cache
 def _small_run() -> sph.ShockTubeRun:
-    """A short shock-tube run (40 + 5 particles, t = 0.005) for the functions that read one."""
-    return sph.run_shock_tube(*SOD, n_left=40, t_end=0.005)
+    """The run of SHOCK_TUBE for the functions that read one."""
+    return sph.run_shock_tube(*SOD, **SHOCK_TUBE)
 
 
 # Valid values by parameter name: a function whose parameters are all named here needs no row.
@@ -99,9 +104,18 @@ CALLS: dict[str, dict[str, Any]] = {
     "exact_riemann": {
         "valid": {"t": lambda _: 0.2, "left": lambda _: SOD[0], "right": lambda _: SOD[1]}
     },
-    "run_shock_tube": {"valid": {"n_left": lambda _: 40, "t_end": lambda _: 0.005}},
+    "run_shock_tube": {
+        "valid": {
+            "left": lambda _: SOD[0],
+            "right": lambda _: SOD[1],
+            **{name: (lambda _, v=value: v) for name, value in SHOCK_TUBE.items()},
+        }
+    },
     "l1_errors": {"valid": {"run": lambda _: _small_run()}},
     "plot_shock_tube": {"valid": {"run": lambda _: _small_run()}},
+    "equal_mass_positions": {"valid": {"density_profile": lambda _: lambda x: 1.0 + x}},
+    "interpolate": {"valid": {"A": lambda _: 2.0 * X + 1.0}},
+    "gradient": {"valid": {"A": lambda _: 2.0 * X + 1.0}},
 }
 # Aliases: a message may name the argument by another name (one eta of etas).
 ALIASES = {"etas": ("etas", "eta")}
