@@ -77,6 +77,7 @@ __all__ = [
     "BOX",
     "MAX_COURANT",
     "MAX_DISSIPATION",
+    "T_END_MAX",
     "SPHState",
     "ShockTubeParticles",
     "ShockTubeRun",
@@ -96,13 +97,18 @@ is 1e-5 at C = 0.3 and 0.5, 1e-4 at 0.6, then 9e-3 at 0.8 and 1.1e-2 at 1.0, whe
 limit on dt keeps the run from blowing up and the L1 errors grow by 60-70 %."""
 
 MAX_DISSIPATION = {"alpha": 2.0, "beta": 4.0, "alpha_u": 2.0}
-"""Largest alpha, beta and alpha_u accepted (twice the defaults). The time step does not grow
-with them, so stronger dissipation needs a smaller step: measured on Sod, n_left = 100, to
-t = 0.2, alpha = 5, beta = 10, alpha_u = 5 drives u negative at t = 0.022."""
+"""Largest alpha, beta and alpha_u accepted: twice the defaults. The time step does not grow
+with them, so stronger dissipation needs a smaller step. Measured on Sod, n_left = 100, to
+t = 0.2: energy conserved to 2.0e-5 at (1, 2, 1), 1.7e-5 at (2, 4, 2), 3.4e-4 at (3, 6, 3);
+at (5, 10, 5) u turns negative at t = 0.022 and at (10, 20, 10) at t = 0.006."""
+
+T_END_MAX = 1e100
+"""Largest end time accepted (the step count is checked against max_steps before the run)."""
 
 _BYTES_PER_PARTICLE = 4096
-"""Memory per particle of a run (pair lists with their margin, temporaries), an upper bound of
-the peak measured at n_left = 2e4 (tracemalloc), used to refuse a run before allocating it."""
+"""Memory per particle of a run (pair lists with their margin, temporaries), used to refuse a
+run before allocating it: about three times the peak measured by tracemalloc on Sod (1.36 KB
+per particle at n_left = 2000, 0.95 KB at 20000)."""
 
 _MARGIN = 1.25  # pairs are searched to 1.25 x the support so h may grow before a rebuild
 _H_TOLERANCE = 1e-6  # relative change of h at which the density iteration stops
@@ -258,7 +264,13 @@ def _min_per_side(kernel: Kernel, eta: float) -> int:
 
 
 def shock_tube_particles(
-    left: Any, right: Any, n_left: int = 400, gamma: float = 1.4, *, minimum: int = 2
+    left: Any,
+    right: Any,
+    n_left: int = 400,
+    gamma: float = 1.4,
+    *,
+    minimum: int = 2,
+    reason: str = "",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Equal-mass particles on [-0.5, 0.5]: positions, velocities, thermal energies, mass.
 
@@ -277,6 +289,8 @@ def shock_tube_particles(
         Ratio of specific heats, > 1.
     minimum : int, default 2
         Fewest particles allowed on either side.
+    reason : str, default ""
+        Why ``minimum`` is what it is, for the message when a side has fewer.
 
     Returns
     -------
@@ -307,7 +321,8 @@ def shock_tube_particles(
         need = math.ceil(minimum * rho_l / rho_r)
         raise ValueError(
             f"n_left must be >= {need} for these densities: n_left={n_left} leaves "
-            f"{n_right} particle(s) on the right (need >= {minimum}; {densities})"
+            f"{n_right} particle(s) on the right (need >= {minimum}"
+            f"{': ' + reason if reason else ''}; {densities})"
         )
     try:
         check_allocation((n_left + n_right) * _BYTES_PER_PARTICLE, "n_left", n_left)
@@ -684,7 +699,7 @@ def run_shock_tube(
     """
     left, right = as_state(left, "left"), as_state(right, "right")
     gamma = as_gamma(gamma)
-    t_end = as_positive_scalar(t_end, "t_end")
+    t_end = as_bounded_scalar(t_end, "t_end", 0.0, T_END_MAX, open_low=True)
     kernel = get_kernel(kernel)
     eta = as_positive_scalar(eta, "eta")
     self_term = kernel.normalisation(1) * float(kernel.shape(np.zeros(1))[0])
@@ -702,16 +717,12 @@ def run_shock_tube(
     max_steps = as_count(max_steps, "max_steps", minimum=1)
     times_wanted = _as_snapshot_times(snapshots, t_end)
     minimum = _min_per_side(kernel, eta)
-    n_left = as_count(n_left, "n_left", minimum=2)
-    if n_left < minimum:
-        raise ValueError(
-            f"n_left must be an integer >= {minimum}, got {n_left} (two kernel diameters per "
-            f"side for kernel {kernel.name} at eta = {eta!r})"
-        )
+    reason = f"two kernel diameters per side for kernel {kernel.name} at eta = {eta!r}"
     try:
-        x, v, u, m = shock_tube_particles(left, right, n_left, gamma, minimum=minimum)
+        n_left = as_count(n_left, "n_left", minimum=minimum)
     except ValueError as error:
-        raise ValueError(f"{error}; kernel {kernel.name}, eta = {eta!r}") from None
+        raise ValueError(f"{error} ({reason})") from None
+    x, v, u, m = shock_tube_particles(left, right, n_left, gamma, minimum=minimum, reason=reason)
     n_right = x.size - n_left
     _check_steps(left, right, gamma, eta, courant, t_end, max_steps, n_left, n_right)
     dx0 = np.where(x < 0, 0.5 / n_left, 0.5 / n_right)

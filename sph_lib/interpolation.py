@@ -61,7 +61,8 @@ def _as_field(value: Any, count: int, name: str = "A") -> np.ndarray:
     values = as_positions(value, name, minimum=0)
     if values.size != count:
         raise ValueError(
-            f"{name} must hold one value per particle of x ({count}), got {values.size}"
+            f"{name} must hold one value per particle ({count}), got {values.size} "
+            f"(x holds {count} positions)"
         )
     return values
 

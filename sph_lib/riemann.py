@@ -35,8 +35,6 @@ import numpy as np
 from ._validation import (
     POSITION_MAX,
     SCALE_MAX,
-    SCALE_MIN,
-    _as_real_number,
     as_bounded_scalar,
     as_gamma,
     as_positions,
@@ -50,7 +48,6 @@ State = tuple[float, float, float]
 NEAR_VACUUM = 1e-12
 """Smallest star pressure accepted, relative to the smaller initial pressure: below it the
 states are refused as (nearly) vacuum generating, since rho* and c* would lose their digits."""
-_P_CEILING = 1e300  # the Newton iteration starts at most here
 
 
 def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float, float]:
@@ -85,7 +82,8 @@ def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float
         return (p - p_k) * root, root * (1.0 - 0.5 * (p - p_k) / (b_k + p))
     ratio = p / p_k
     exponent = (gamma - 1.0) / (2.0 * gamma)
-    value = 2.0 * c_k / (gamma - 1.0) * (ratio**exponent - 1.0)
+    # expm1: (p / p_K)^z - 1 without cancellation when z = (gamma - 1) / (2 gamma) is small
+    value = 2.0 * c_k / (gamma - 1.0) * math.expm1(exponent * math.log(ratio))
     return value, ratio ** (-(gamma + 1.0) / (2.0 * gamma)) / (rho_k * c_k)
 
 
@@ -151,7 +149,11 @@ def _star_state(
             f"p* = exp({log_p:.6g}) is below {NEAR_VACUUM:g} of the smaller pressure "
             f"{smallest!r}, where the star densities lose all their digits"
         )
-    p = math.exp(min(log_p, math.log(_P_CEILING)))
+    # an upper bound too: for p >= 2 max(p_L, p_R) each shock branch is >= sqrt(A_K p / 8),
+    # so f(p) >= 0 once p >= 8 max(0, -du)^2 / (sqrt(A_L) + sqrt(A_R))^2
+    a_l, a_r = 2.0 / ((gamma + 1.0) * rho_l), 2.0 / ((gamma + 1.0) * rho_r)
+    ceiling = max(2.0 * max(p_l, p_r), 8.0 * (min(du, 0.0) / (a_l**0.5 + a_r**0.5)) ** 2)
+    p = math.exp(min(log_p, math.log(ceiling)))
     p = max(p, 1e-14 * max(p_l, p_r))
     for iterations in range(1, 101):  # noqa: B007 - returned below
         f_l, df_l = pressure_function(p, left, gamma)
@@ -164,7 +166,10 @@ def _star_state(
         if change < tolerance:
             break
     else:  # pragma: no cover - f is monotone and concave: Newton always converges
-        raise ValueError("star_state: Newton-Raphson did not converge in 100 iterations")
+        raise ValueError(
+            "left, right: Newton-Raphson for the star pressure did not converge in 100 "
+            "iterations"
+        )
     f_l, _ = pressure_function(p, left, gamma)
     f_r, _ = pressure_function(p, right, gamma)
     return p, 0.5 * (u_l + u_r) + 0.5 * (f_r - f_l), iterations
@@ -287,14 +292,7 @@ def exact_riemann(
     [1.0, 0.6029, 0.2656, 0.125]
     """
     left, right, gamma = as_state(left, "left"), as_state(right, "right"), as_gamma(gamma)
-    t = _as_real_number(t, "t", "a finite number >= 0")
-    if not (math.isfinite(t) and t >= 0.0):
-        raise ValueError(f"t must be a finite number >= 0, got {t!r}")
-    if 0.0 < t < SCALE_MIN or t > SCALE_MAX:
-        raise ValueError(
-            f"t must be 0 or between {SCALE_MIN:g} and {SCALE_MAX:g}, got {t!r} "
-            f"((x - x0) / t would overflow)"
-        )
+    t = as_bounded_scalar(t, "t", 0.0, SCALE_MAX)
     x0 = as_bounded_scalar(x0, "x0", -POSITION_MAX, POSITION_MAX)
     x = as_positions(x, "x", minimum=1)
 
@@ -314,7 +312,8 @@ def exact_riemann(
     if t == 0.0:
         xi = np.where(x < x0, -np.inf, np.inf)
     else:
-        xi = (x - x0) / t
+        with np.errstate(over="ignore"):  # far from x0 at a tiny t: +-inf, beyond every wave
+            xi = (x - x0) / t
     g1, g2 = (gamma - 1.0) / (gamma + 1.0), 2.0 / (gamma + 1.0)
     for side, state, rho_s, head, tail, sign in (
         (xi < u_star, left, rho_sl, left_head, left_tail, -1.0),

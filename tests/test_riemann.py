@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from sph_lib.riemann import exact_riemann, pressure_function, star_state
 
@@ -140,3 +142,69 @@ def test_bad_input_names_the_argument(kwargs, match):
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         exact_riemann(**args)
+
+
+def _state(log_rho, speed, log_p):
+    return (10.0**log_rho, speed, 10.0**log_p)
+
+
+_LOG = st.floats(-30.0, 30.0)
+_SPEED = st.one_of(
+    st.floats(-10.0, 10.0),
+    st.builds(lambda s, e: s * 10.0**e, st.sampled_from([-1.0, 1.0]), st.floats(-30.0, 30.0)),
+)
+
+
+@settings(deadline=None)
+@given(
+    left=st.tuples(_LOG, _SPEED, _LOG),
+    right=st.tuples(_LOG, _SPEED, _LOG),
+    gamma=st.one_of(st.floats(1.0 + 2e-6, 10.0), st.sampled_from([1.0 + 2e-6, 5 / 3, 10.0])),
+    t=st.floats(0.0, 10.0),
+)
+def test_every_accepted_state_gives_a_finite_positive_solution(left, right, gamma, t):
+    """Over the whole accepted range (README, "Bad input and faults"): a finite, positive
+    solution whose star pressure is a root of f, or the vacuum refusal naming left, right."""
+    left, right = _state(*left), _state(*right)
+    try:
+        with np.errstate(over="raise", divide="raise", invalid="raise"):
+            sol = exact_riemann(np.linspace(-1.0, 1.0, 41), t, left, right, gamma)
+    except ValueError as error:
+        assert str(error).startswith("left, right: these states"), str(error)
+        return
+    for field in (sol.rho, sol.u, sol.p):
+        assert np.all(np.isfinite(field))
+    assert np.all(sol.rho > 0) and np.all(sol.p > 0) and sol.p_star > 0
+    f_l, df_l = pressure_function(sol.p_star, left, gamma)
+    f_r, df_r = pressure_function(sol.p_star, right, gamma)
+    # f(p*) = 0 to within what a relative change of 1e-9 in p* makes (or round-off of the terms)
+    residual = abs(f_l + f_r + right[1] - left[1])
+    rounding = 1e-12 * (abs(f_l) + abs(f_r) + abs(right[1]) + abs(left[1]))
+    assert residual <= 1e-9 * (df_l + df_r) * sol.p_star + rounding
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(left=(1e31, 0.0, 1.0)), r"left density must be between 1e-30 and 1e\+30"),
+        (dict(right=(0.125, 0.0, 1e-31)), r"right pressure must be between 1e-30 and 1e\+30"),
+        (dict(left=(1.0, 2e30, 1.0)), r"left velocity must be within \+-1e\+30"),
+        (dict(left=np.ma.masked_array([1.0, 0.0, 1.0], mask=[0, 1, 0])), r"left is a masked"),
+        (dict(right=(0.125, 0.0, 0.1 + 0j)), r"right must be three numbers"),
+        (dict(gamma=1.0 + 1e-9), r"gamma must be between 1 \+ 1e-06 and 10"),
+        (dict(gamma=11.0), r"gamma must be between 1 \+ 1e-06 and 10"),
+        (dict(t=1e101), r"t must be at most 1e\+100"),
+        (dict(x0=1e101), r"x0 must be at most 1e\+100"),
+        (dict(x=["a"]), r"x must be an array of real numbers"),
+    ],
+)
+def test_states_outside_the_accepted_range_are_refused_by_name(kwargs, match):
+    args = dict(x=[0.0], t=0.1, left=(1.0, 0.0, 1.0), right=(0.125, 0.0, 0.1), gamma=1.4)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        exact_riemann(**args)
+
+
+def test_a_tiny_time_samples_the_initial_states_and_the_diaphragm():
+    sol = exact_riemann([-0.1, 0.0, 0.1], 5e-324, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
+    assert sol.rho[0] == 1.0 and sol.rho[2] == 0.125 and np.all(np.isfinite(sol.u))
