@@ -153,3 +153,49 @@ def test_bad_input_names_the_argument(kwargs, match):
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         run_shock_tube(**args)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(alpha=2.5), r"alpha must be at most 2, got 2.5"),
+        (dict(beta=4.5), r"beta must be at most 4, got 4.5"),
+        (dict(alpha_u="1"), r"alpha_u must be a finite number in \[0, 2\], got '1' \(a string\)"),
+        (dict(gamma=11.0), r"gamma must be between 1 \+ 1e-06 and 10"),
+        (dict(left=(1e31, 0.0, 1.0)), r"left density must be between 1e-30 and 1e\+30"),
+        (dict(t_end=1e101), r"t_end must be at most 1e\+100"),
+        (dict(snapshots=[[0.1]]), r"snapshots must be a sequence of times"),
+        (dict(snapshots=[0.1, math.nan]), r"snapshots must be finite"),
+        (dict(max_steps=2**70), None),  # accepted: an int of any size (the run needs few)
+        # the start alone needs more steps than allowed: refused before the run, by name
+        (dict(t_end=0.2, max_steps=10), r"max_steps = 10 is too few for t_end = 0.2: the first"),
+        (dict(courant=1e-9), r"set by left, right, gamma, n_left, eta and courant"),
+        (dict(left=(1.0, -1e6, 1.0)), r"run needs at least 2.2e\+06 steps"),
+        (dict(n_left=10**12), r"n_left = 1000000000000 needs about .* of memory"),
+        (
+            dict(right=(1e-20, 0.0, 0.1)),
+            r"n_left=100 leaves 0 particle.*left rho = 1.0, right rho = 1e-20",
+        ),
+        (dict(eta=5.0), r"need >= 40: two kernel diameters per side for kernel M4 at eta = 5.0"),
+    ],
+)
+def test_out_of_range_input_is_refused_up_front_by_name(kwargs, match):
+    args = dict(left=SOD[0], right=SOD[1], n_left=100, t_end=0.001)
+    args.update(kwargs)
+    if match is None:
+        assert run_shock_tube(**args).final.t == args["t_end"]
+        return
+    with pytest.raises(ValueError, match=match):
+        run_shock_tube(**args)
+
+
+def test_l1_errors_checks_run_and_window():
+    run = sod(100, t_end=0.01)
+    with pytest.raises(ValueError, match=r"run must be a ShockTubeRun"):
+        l1_errors(None)
+    with pytest.raises(ValueError, match=r"particles must be a snapshot of the run"):
+        l1_errors(run, particles=run)
+    with pytest.raises(ValueError, match=r"window \(0.6, 0.7\) holds no particle"):
+        l1_errors(run, window=(0.6, 0.7))
+    with pytest.raises(ValueError, match=r"window must be two numbers"):
+        l1_errors(run, window=0.4)
