@@ -665,11 +665,11 @@ def run_shock_tube(
     eta : float, default 1.2
         The parameter of h = eta m / rho.
     alpha : float, default 1.0
-        Artificial viscosity, the sound-speed term; alpha = beta = 0 switches it off.
+        Artificial viscosity, the sound-speed term, in [0, 2]; alpha = beta = 0 switches it off.
     beta : float, default 2.0
-        Artificial viscosity, the approach-speed term.
+        Artificial viscosity, the approach-speed term, in [0, 4].
     alpha_u : float, default 1
-        Artificial conductivity; 0 switches it off.
+        Artificial conductivity, in [0, 2]; 0 switches it off.
     snapshots : sequence of float, optional
         Times in [0, t_end] at which to keep the particles (the steps land on them exactly).
     courant : float, default 0.3
@@ -685,9 +685,12 @@ def run_shock_tube(
     Raises
     ------
     ValueError
-        On a non-positive density or pressure, gamma <= 1, t_end <= 0, too few particles for
-        the kernel, a Courant factor outside (0, MAX_COURANT], negative dissipation
-        parameters, snapshot times outside [0, t_end].
+        Naming the argument: a density or pressure outside [1e-30, 1e30] or a velocity beyond
+        1e30 (``left``, ``right``), gamma outside [1 + 1e-6, 10], t_end outside (0, 1e100],
+        too few particles for the kernel (two kernel diameters per side), more particles than
+        fit in memory, a Courant factor outside (0, MAX_COURANT], alpha, beta, alpha_u outside
+        [0, MAX_DISSIPATION], snapshot times outside [0, t_end]; ``max_steps`` too few for
+        ``t_end`` (checked from the first time step before the run, and when it runs out).
     RuntimeError
         If the run goes non-finite or a thermal energy turns non-positive (named step and t).
 

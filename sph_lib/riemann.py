@@ -21,7 +21,12 @@ and :math:`c_K = \\sqrt{\\gamma p_K / \\rho_K}` (Toro eqs. 4.6, 4.7). It is foun
 Newton-Raphson from the two-rarefaction guess (Toro eq. 4.46); then
 :math:`u^* = \\tfrac12 (u_L + u_R) + \\tfrac12 [f_R(p^*) - f_L(p^*)]` (eq. 4.9).
 Vacuum is generated when :math:`2 (c_L + c_R) / (\\gamma - 1) \\le u_R - u_L` (eq. 4.40):
-then there is no star state and :func:`exact_riemann` raises ``ValueError``.
+then there is no star state and :func:`exact_riemann` raises ``ValueError``. It does so too
+when p* falls below ``NEAR_VACUUM`` = 1e-12 times the smaller initial pressure, where the star
+densities would lose their digits. Newton starts from the smaller of the two-rarefaction guess
+(computed in logarithms) and an upper bound of p* from the shock branches, and never drops p
+by more than a factor of ten in one step, so it converges over the whole accepted range
+(rho and p in [1e-30, 1e30], :math:`|u| \\le` 1e30, gamma in [1 + 1e-6, 10]; a property test).
 """
 
 from __future__ import annotations
@@ -109,7 +114,8 @@ def star_state(
     Raises
     ------
     ValueError
-        On bad states or gamma, or if the states generate vacuum (eq. 4.40).
+        On bad states, gamma or tolerance (in [1e-15, 0.1]), or if the states generate vacuum
+        (eq. 4.40) or a star pressure below ``NEAR_VACUUM`` times the smaller pressure.
 
     Examples
     --------
@@ -280,8 +286,9 @@ def exact_riemann(
     Raises
     ------
     ValueError
-        On a non-positive density or pressure, gamma <= 1, t < 0, non-finite x, or states that
-        generate vacuum.
+        Naming the argument: a density or pressure outside [1e-30, 1e30], a velocity beyond
+        1e30, gamma outside [1 + 1e-6, 10], t outside [0, 1e100], x or x0 not finite or beyond
+        1e100, or states that generate vacuum or come within ``NEAR_VACUUM`` of it.
 
     Examples
     --------
