@@ -173,8 +173,7 @@ def _star_state(
             break
     else:  # pragma: no cover - f is monotone and concave: Newton always converges
         raise ValueError(
-            "left, right: Newton-Raphson for the star pressure did not converge in 100 "
-            "iterations"
+            "left, right: Newton-Raphson for the star pressure did not converge in 100 iterations"
         )
     f_l, _ = pressure_function(p, left, gamma)
     f_r, _ = pressure_function(p, right, gamma)
