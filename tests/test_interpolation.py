@@ -317,3 +317,26 @@ def test_bad_input_names_the_argument():
         sph.equal_mass_positions(lambda x: 1.0, 10)
     with pytest.raises(ValueError, match=r"n must be an integer >= 2, got 1"):
         sph.equal_mass_positions(lambda x: 1 + x, 1)
+    with pytest.raises(ValueError, match=r"density_profile must return real numbers, got dtype"):
+        sph.equal_mass_positions(lambda x: (1 + x).astype(complex), 10)
+    with pytest.raises(
+        ValueError, match=r"density_profile must be a callable rho\(x\), got <class"
+    ):
+        sph.equal_mass_positions(float, 10)
+    with pytest.raises(ValueError, match=r"n = 1099511627776 needs about .* of memory"):
+        sph.equal_mass_positions(lambda x: 1 + x, 2**40)
+    with pytest.raises(ValueError, match=r"A must hold one value per particle \(20\), got 3 \(x"):
+        sph.gradient(x, h, [1.0, 2.0, 3.0])
+
+
+def test_smoothed_top_hat_points_is_a_bounded_integer():
+    base = sph.smoothed_top_hat([0.0, 0.01], 0.02)
+    assert np.array_equal(sph.smoothed_top_hat([0.0, 0.01], 0.02, points=np.int64(4001)), base)
+    for points, match in [
+        (100, r"points must be an integer >= 101, got 100"),
+        (10**7 + 1, r"points must be an integer <= 10000000"),
+        (4001.0, r"points must be an integer >= 101, got 4001.0"),
+        ("4001", r"points must be an integer >= 101, got '4001'"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            sph.smoothed_top_hat([0.0], 0.02, points=points)

@@ -55,6 +55,12 @@ def test_console_script_is_installed(tmp_path):
         (["--n-left", "x"], "sph-shock-tube: error: argument --n-left: must be an integer"),
         (["--t-end", "0"], "sph-shock-tube: error: t_end must be a finite number > 0, got 0.0"),
         (["--t-end", "nan"], "sph-shock-tube: error: t_end must be a finite number > 0, got nan"),
+        (["--t-end", "1e101"], "sph-shock-tube: error: t_end must be at most 1e+100, got 1e+101"),
+        (
+            ["--t-end", "1e50"],
+            "sph-shock-tube: error: max_steps = 1000000 is too few for t_end = 1e+50: the first",
+        ),
+        (["--n-left", str(10**30)], f"sph-shock-tube: error: n_left = {10**30} needs about"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message, capsys):
