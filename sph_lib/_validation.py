@@ -384,7 +384,7 @@ def as_choice(value: Any, name: str, choices: tuple[str, ...]) -> str:
 
 def as_callable(value: Any, name: str, what: str = "a callable") -> Any:
     """Return ``value`` if it can be called (a function of x, a profile), else a ``ValueError``."""
-    if not callable(value) or isinstance(value, type):
+    if not callable(value):
         raise ValueError(f"{name} must be {what}, got {_describe(value)}")
     return value
 

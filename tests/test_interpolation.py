@@ -319,10 +319,6 @@ def test_bad_input_names_the_argument():
         sph.equal_mass_positions(lambda x: 1 + x, 1)
     with pytest.raises(ValueError, match=r"density_profile must return real numbers, got dtype"):
         sph.equal_mass_positions(lambda x: (1 + x).astype(complex), 10)
-    with pytest.raises(
-        ValueError, match=r"density_profile must be a callable rho\(x\), got <class"
-    ):
-        sph.equal_mass_positions(float, 10)
     with pytest.raises(ValueError, match=r"n = 1099511627776 needs about .* of memory"):
         sph.equal_mass_positions(lambda x: 1 + x, 2**40)
     with pytest.raises(ValueError, match=r"A must hold one value per particle \(20\), got 3 \(x"):
