@@ -60,7 +60,10 @@ def _as_field(value: Any, count: int, name: str = "A") -> np.ndarray:
     """One finite value of the field per particle."""
     values = as_positions(value, name, minimum=0)
     if values.size != count:
-        raise ValueError(f"{name} must hold one value per particle ({count}), got {values.size}")
+        raise ValueError(
+            f"{name} must hold one value per particle ({count}), got {values.size} "
+            f"(x holds {count} positions)"
+        )
     return values
 
 

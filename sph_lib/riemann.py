@@ -21,7 +21,12 @@ and :math:`c_K = \\sqrt{\\gamma p_K / \\rho_K}` (Toro eqs. 4.6, 4.7). It is foun
 Newton-Raphson from the two-rarefaction guess (Toro eq. 4.46); then
 :math:`u^* = \\tfrac12 (u_L + u_R) + \\tfrac12 [f_R(p^*) - f_L(p^*)]` (eq. 4.9).
 Vacuum is generated when :math:`2 (c_L + c_R) / (\\gamma - 1) \\le u_R - u_L` (eq. 4.40):
-then there is no star state and :func:`exact_riemann` raises ``ValueError``.
+then there is no star state and :func:`exact_riemann` raises ``ValueError``. It does so too
+when p* falls below ``NEAR_VACUUM`` = 1e-12 times the smaller initial pressure, where the star
+densities would lose their digits. Newton starts from the smaller of the two-rarefaction guess
+(computed in logarithms) and an upper bound of p* from the shock branches, and never drops p
+by more than a factor of ten in one step, so it converges over the whole accepted range
+(rho and p in [1e-30, 1e30], :math:`|u| \\le` 1e30, gamma in [1 + 1e-6, 10]; a property test).
 """
 
 from __future__ import annotations
@@ -32,33 +37,22 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_positive_scalar
+from ._validation import (
+    POSITION_MAX,
+    SCALE_MAX,
+    as_bounded_scalar,
+    as_gamma,
+    as_positions,
+    as_state,
+)
 
 __all__ = ["RiemannSolution", "exact_riemann", "pressure_function", "star_state"]
 
 State = tuple[float, float, float]
 
-
-def _as_state(value: Any, name: str) -> State:
-    """(rho, u, p) as three floats with rho > 0 and p > 0, or a ValueError naming ``name``."""
-    try:
-        rho, u, p = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be three numbers (rho, u, p), got {value!r}") from None
-    if not (math.isfinite(rho) and rho > 0):
-        raise ValueError(f"{name} density must be a finite number > 0, got rho = {rho!r}")
-    if not math.isfinite(u):
-        raise ValueError(f"{name} velocity must be finite, got u = {u!r}")
-    if not (math.isfinite(p) and p > 0):
-        raise ValueError(f"{name} pressure must be a finite number > 0, got p = {p!r}")
-    return rho, u, p
-
-
-def _as_gamma(gamma: Any) -> float:
-    gamma = as_positive_scalar(gamma, "gamma")
-    if gamma <= 1.0:
-        raise ValueError(f"gamma must be > 1 for an ideal gas, got {gamma!r}")
-    return gamma
+NEAR_VACUUM = 1e-12
+"""Smallest star pressure accepted, relative to the smaller initial pressure: below it the
+states are refused as (nearly) vacuum generating, since rho* and c* would lose their digits."""
 
 
 def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float, float]:
@@ -93,7 +87,8 @@ def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float
         return (p - p_k) * root, root * (1.0 - 0.5 * (p - p_k) / (b_k + p))
     ratio = p / p_k
     exponent = (gamma - 1.0) / (2.0 * gamma)
-    value = 2.0 * c_k / (gamma - 1.0) * (ratio**exponent - 1.0)
+    # expm1: (p / p_K)^z - 1 without cancellation when z = (gamma - 1) / (2 gamma) is small
+    value = 2.0 * c_k / (gamma - 1.0) * math.expm1(exponent * math.log(ratio))
     return value, ratio ** (-(gamma + 1.0) / (2.0 * gamma)) / (rho_k * c_k)
 
 
@@ -119,7 +114,8 @@ def star_state(
     Raises
     ------
     ValueError
-        On bad states or gamma, or if the states generate vacuum (eq. 4.40).
+        On bad states, gamma or tolerance (in [1e-15, 0.1]), or if the states generate vacuum
+        (eq. 4.40) or a star pressure below ``NEAR_VACUUM`` times the smaller pressure.
 
     Examples
     --------
@@ -127,7 +123,15 @@ def star_state(
     >>> round(p, 5), round(u, 5)
     (0.30313, 0.92745)
     """
-    left, right, gamma = _as_state(left, "left"), _as_state(right, "right"), _as_gamma(gamma)
+    left, right, gamma = as_state(left, "left"), as_state(right, "right"), as_gamma(gamma)
+    tolerance = as_bounded_scalar(tolerance, "tolerance", 1e-15, 0.1)
+    return _star_state(left, right, gamma, tolerance)
+
+
+def _star_state(
+    left: State, right: State, gamma: float, tolerance: float = 1e-12
+) -> tuple[float, float, int]:
+    """:func:`star_state` for checked states."""
     (rho_l, u_l, p_l), (rho_r, u_r, p_r) = left, right
     c_l, c_r = math.sqrt(gamma * p_l / rho_l), math.sqrt(gamma * p_r / rho_r)
     du = u_r - u_l
@@ -138,22 +142,39 @@ def star_state(
             f"2 (c_L + c_R) / (gamma - 1) = {critical:.6g} <= u_R - u_L = {du:.6g}; "
             f"there is no star state"
         )
-    # two-rarefaction guess (Toro eq. 4.46): exact when both waves are rarefactions
+    # two-rarefaction guess (Toro eq. 4.46): exact when both waves are rarefactions, and an
+    # upper bound of p* otherwise (the shock branch of f lies above the rarefaction branch);
+    # in logarithms, since 1/z = 2 gamma / (gamma - 1) can be large
     z = (gamma - 1.0) / (2.0 * gamma)
-    p = ((c_l + c_r - 0.5 * (gamma - 1.0) * du) / (c_l / p_l**z + c_r / p_r**z)) ** (1.0 / z)
+    ratio = (c_l + c_r - 0.5 * (gamma - 1.0) * du) / (c_l / p_l**z + c_r / p_r**z)
+    log_p = math.log(ratio) / z
+    smallest = min(p_l, p_r)
+    if log_p < math.log(NEAR_VACUUM * smallest):  # then p* is this guess, both rarefactions
+        raise ValueError(
+            f"left, right: these states nearly generate vacuum: the star pressure "
+            f"p* = exp({log_p:.6g}) is below {NEAR_VACUUM:g} of the smaller pressure "
+            f"{smallest!r}, where the star densities lose all their digits"
+        )
+    # an upper bound too: for p >= 2 max(p_L, p_R) each shock branch is >= sqrt(A_K p / 8),
+    # so f(p) >= 0 once p >= 8 max(0, -du)^2 / (sqrt(A_L) + sqrt(A_R))^2
+    a_l, a_r = 2.0 / ((gamma + 1.0) * rho_l), 2.0 / ((gamma + 1.0) * rho_r)
+    ceiling = max(2.0 * max(p_l, p_r), 8.0 * (min(du, 0.0) / (a_l**0.5 + a_r**0.5)) ** 2)
+    p = math.exp(min(log_p, math.log(ceiling)))
     p = max(p, 1e-14 * max(p_l, p_r))
     for iterations in range(1, 101):  # noqa: B007 - returned below
         f_l, df_l = pressure_function(p, left, gamma)
         f_r, df_r = pressure_function(p, right, gamma)
         new = p - (f_l + f_r + du) / (df_l + df_r)
-        if new <= 0.0:  # keep the pressure positive (near-vacuum middle states)
-            new = 0.1 * p
+        # keep the pressure positive (near-vacuum middle states): at most a tenfold drop
+        new = max(new, 0.1 * p)
         change = 2.0 * abs(new - p) / (new + p)
         p = new
         if change < tolerance:
             break
     else:  # pragma: no cover - f is monotone and concave: Newton always converges
-        raise ValueError("star_state: Newton-Raphson did not converge in 100 iterations")
+        raise ValueError(
+            "left, right: Newton-Raphson for the star pressure did not converge in 100 iterations"
+        )
     f_l, _ = pressure_function(p, left, gamma)
     f_r, _ = pressure_function(p, right, gamma)
     return p, 0.5 * (u_l + u_r) + 0.5 * (f_r - f_l), iterations
@@ -264,8 +285,9 @@ def exact_riemann(
     Raises
     ------
     ValueError
-        On a non-positive density or pressure, gamma <= 1, t < 0, non-finite x, or states that
-        generate vacuum.
+        Naming the argument: a density or pressure outside [1e-30, 1e30], a velocity beyond
+        1e30, gamma outside [1 + 1e-6, 10], t outside [0, 1e100], x or x0 not finite or beyond
+        1e100, or states that generate vacuum or come within ``NEAR_VACUUM`` of it.
 
     Examples
     --------
@@ -275,21 +297,12 @@ def exact_riemann(
     >>> np.round(sod.rho, 4).tolist()
     [1.0, 0.6029, 0.2656, 0.125]
     """
-    left, right, gamma = _as_state(left, "left"), _as_state(right, "right"), _as_gamma(gamma)
-    try:
-        t = float(t)
-    except (TypeError, ValueError):
-        raise ValueError(f"t must be a finite number >= 0, got {t!r}") from None
-    if not (math.isfinite(t) and t >= 0.0):
-        raise ValueError(f"t must be a finite number >= 0, got {t!r}")
-    x0 = float(x0)
-    if not math.isfinite(x0):
-        raise ValueError(f"x0 must be finite, got {x0!r}")
-    x = np.atleast_1d(np.asarray(x, dtype=float))
-    if not np.isfinite(x).all():
-        raise ValueError("x must be finite: it holds NaN or inf")
+    left, right, gamma = as_state(left, "left"), as_state(right, "right"), as_gamma(gamma)
+    t = as_bounded_scalar(t, "t", 0.0, SCALE_MAX)
+    x0 = as_bounded_scalar(x0, "x0", -POSITION_MAX, POSITION_MAX)
+    x = as_positions(x, "x", minimum=1)
 
-    p_star, u_star, _ = star_state(left, right, gamma)
+    p_star, u_star, _ = _star_state(left, right, gamma)
     rho_sl = _star_density(left[0], left[2], p_star, gamma)
     rho_sr = _star_density(right[0], right[2], p_star, gamma)
     left_head, left_tail = _wave_speeds(left, -1.0, p_star, u_star, rho_sl, gamma)
@@ -305,7 +318,8 @@ def exact_riemann(
     if t == 0.0:
         xi = np.where(x < x0, -np.inf, np.inf)
     else:
-        xi = (x - x0) / t
+        with np.errstate(over="ignore"):  # far from x0 at a tiny t: +-inf, beyond every wave
+            xi = (x - x0) / t
     g1, g2 = (gamma - 1.0) / (gamma + 1.0), 2.0 / (gamma + 1.0)
     for side, state, rho_s, head, tail, sign in (
         (xi < u_star, left, rho_sl, left_head, left_tail, -1.0),
