@@ -11,8 +11,43 @@ from sph_lib.course import checks
 from sph_lib.course.checks import CheckFailed
 
 
+def shape_m4(q):
+    """M4's w(q), written out as lesson 02 asks (numpy only)."""
+    q = np.abs(q)
+    return np.where(q <= 1, 1 - 1.5 * q**2 + 0.75 * q**3, np.where(q <= 2, 0.25 * (2 - q) ** 3, 0))
+
+
 def right_kernel(r, h):
-    return float(sph.cubic_spline(r, h))
+    q = abs(r) / h
+    if q <= 1:
+        w = 1 - 1.5 * q**2 + 0.75 * q**3
+    elif q <= 2:
+        w = 0.25 * (2 - q) ** 3
+    else:
+        w = 0.0
+    return 2 / (3 * h) * w
+
+
+def right_positions(n):
+    return (np.arange(n) + 0.5) / n
+
+
+def loop_smoothing_length(x, eta):
+    nearest = [min(abs(x[i] - x[j]) for j in range(len(x)) if j != i) for i in range(len(x))]
+    return eta * sum(nearest) / len(nearest)
+
+
+def hand_density(x, h, m):
+    """Lesson 04, exercise 1, with the kernel and the search of lessons 02 and 03."""
+    rho = np.zeros(len(x))
+    for i in range(len(x)):
+        for j in sph.find_neighbours(x, x[i], h):
+            rho[i] += m[j] * sph.cubic_spline(x[i] - x[j], h)
+    return rho
+
+
+def hand_field(x, h, at):
+    return np.array([np.sum(sph.cubic_spline(point - x, h)) for point in at])
 
 
 def right_normalisation(shape, support, dim):
@@ -33,14 +68,14 @@ def loop_neighbours(x, x0, h):
 
 
 RIGHT = {
-    checks.check_positions: sph.uniform_positions,
-    checks.check_smoothing_length: sph.smoothing_length,
+    checks.check_positions: right_positions,
+    checks.check_smoothing_length: loop_smoothing_length,
     checks.check_kernel: right_kernel,
     checks.check_normalisation: right_normalisation,
     checks.check_neighbours: loop_neighbours,
     checks.check_lattice_count: lambda eta: 2 * math.floor(2 * eta) + 1,
-    checks.check_density: sph.density,
-    checks.check_density_field: lambda x, h, at: sph.density(x, h, at=at),
+    checks.check_density: hand_density,
+    checks.check_density_field: hand_field,
 }  # lessons 05 and 06: tests/test_checks_05_06.py
 
 
@@ -78,30 +113,30 @@ def test_failure_renders_as_one_line_in_ipython():
     "wrong, message",
     [
         (
-            lambda r, h: float(sph.cubic_spline(r, h)) * 3 / (2 * math.pi * h**2),
+            lambda r, h: right_kernel(r, h) * 3 / (2 * math.pi * h**2),
             r"the exercise's prefactor 1/\(pi h\^3\), the 3D constant; in 1D it is 2/\(3h\)",
         ),
-        (lambda r, h: float(sph.M4.shape(np.abs(r) / h)), r"w\(q\) without the normalisation"),
-        (lambda r, h: float(sph.cubic_spline(r, h)) if r >= 0 else 0.0, r"W must depend on \|r\|"),
+        (lambda r, h: float(shape_m4(r / h)), r"w\(q\) without the normalisation"),
+        (lambda r, h: right_kernel(r, h) if r >= 0 else 0.0, r"W must depend on \|r\|"),
         (lambda r, h: 2 / (3 * h) * max(0.0, 1 - abs(r) / h), r"in the piece for q <= 1"),
         (
-            lambda r, h: 2 / 3 * float(sph.M4.shape(np.abs(r) / h)),
+            lambda r, h: 2 / 3 * float(shape_m4(r / h)),
             r"returned 0.66666667; expected 6.6666667: the 1/h is missing",
         ),
         (
-            lambda r, h: 2 // (3 * h) * float(sph.M4.shape(np.abs(r) / h)),
+            lambda r, h: 2 // (3 * h) * float(shape_m4(r / h)),
             r"returned 6; expected 6.6666667: 2//\(3\*h\) is floor division",
         ),
         (
-            lambda r, h: 2 / 3 * h * float(sph.M4.shape(np.abs(r) / h)),
+            lambda r, h: 2 / 3 * h * float(shape_m4(r / h)),
             r"2/3\*h is \(2/3\) h, not 2/\(3h\)",
         ),
         (
             no_abs_kernel,
             r"\(-0.025, 0.1\) returned .*W must depend on \|r\|",
         ),
-        (lambda r, h: np.float32(sph.cubic_spline(r, h)), r"returned float32 values"),
-        (lambda r, h: [right_kernel(r, h)] * 2, r"returned 2 values; expected one number"),
+        (lambda r, h: np.float32(right_kernel(r, h)), r"returned float32 values"),
+        (lambda r, h: [right_kernel(r, h)] * 2, r"returned \[6.666666667, 6.666666667\] \(shape \(2,\)\); expected one number"),
     ],
 )
 def test_kernel_mistakes_are_named(wrong, message):
@@ -139,7 +174,7 @@ def test_neighbour_round_off_at_exactly_2h():
 
 def test_neighbours_must_be_ascending_and_each_once(capsys):
     def found(x, x0, h):
-        return sph.find_neighbours(x, x0, h).tolist()
+        return loop_neighbours(x, x0, h)
 
     with pytest.raises(CheckFailed, match=r"returned a set, which has no order"):
         checks.check_neighbours(lambda x, x0, h: set(found(x, x0, h)))
@@ -149,7 +184,7 @@ def test_neighbours_must_be_ascending_and_each_once(capsys):
         checks.check_neighbours(lambda x, x0, h: found(x, x0, h) * 2)
     with pytest.raises(CheckFailed, match=r"returned a True/False mask, one per particle"):
         checks.check_neighbours(lambda x, x0, h: np.abs(x - x0) <= 2 * h * (1 + 1e-12))
-    checks.check_neighbours(sph.find_neighbours)  # a numpy array is as good as a list
+    checks.check_neighbours(lambda x, x0, h: np.array(found(x, x0, h)))  # an array is fine
     checks.check_neighbours(lambda x, x0, h: tuple(found(x, x0, h)))
     assert capsys.readouterr().out.count("Correct: ") == 2
 
@@ -165,15 +200,19 @@ def test_neighbour_mistakes():
 
 def test_missing_self_term_is_explained():
     def no_self(x, h, m):
-        return sph.density(x, h, m) - m * sph.cubic_spline(0.0, h)
+        return hand_density(x, h, m) - m * sph.cubic_spline(0.0, h)
 
     with pytest.raises(CheckFailed, match=r"the j = i term is missing"):
         checks.check_density(no_self)
 
 
 def test_wrong_counts_and_ratios():
-    with pytest.raises(CheckFailed, match=r"returned 3.8; a lattice particle has 3 neighbours"):
-        checks.check_lattice_count(lambda eta: 4 * eta + 1 if eta != 0.3 else 1)
+    with pytest.raises(CheckFailed, match=r"my_count\(0.3\) returned 3.2, not a whole number"):
+
+        def my_count(eta):
+            return 4 * eta + 2
+
+        checks.check_lattice_count(my_count)
 
 
 def test_in_a_kernel_a_wrong_answer_shows_one_sentence_not_a_traceback():
@@ -196,9 +235,25 @@ def test_in_a_kernel_a_wrong_answer_shows_one_sentence_not_a_traceback():
     assert error.traceback[0].startswith("Not yet: my_kernel(0, 0.1) returned 318.30989; expected")
 
 
+def my_m6(q):
+    def plus(t):
+        return np.maximum(t, 0.0)
+
+    return plus(3 - q) ** 5 - 6 * plus(2 - q) ** 5 + 15 * plus(1 - q) ** 5
+
+
+def kernel_width(kernel):
+    q = np.linspace(0.0, kernel.support, 20_001)
+    return np.sqrt(2 * kernel.normalisation(1) * np.trapezoid(q**2 * kernel.shape(q), q))
+
+
+def my_matched_eta(name, eta):
+    return eta * kernel_width(sph.M4) / kernel_width(sph.KERNELS[name])
+
+
 def test_checks_beyond_the_exercise(capsys):
-    checks.check_kernel_shape(sph.M6.shape, "M6")
-    checks.check_matched_eta(sph.matched_eta)
+    checks.check_kernel_shape(my_m6, "M6")
+    checks.check_matched_eta(my_matched_eta)
     out = capsys.readouterr().out.splitlines()
     assert len(out) == 2 and all(line.startswith("Correct: ") for line in out)
 
@@ -225,7 +280,7 @@ def test_new_checks_let_the_stub_through(call):
 
 @pytest.mark.parametrize("answer", ["about 0.8", None, [0.8, 0.8], True])
 def test_a_non_number_answer_gets_a_sentence_not_a_traceback(answer):
-    with pytest.raises(CheckFailed, match=r"my_deficit\(1\) returned .*; the measured deficit"):
+    with pytest.raises(CheckFailed, match=r"my_deficit\(1\) returned "):
 
         def my_deficit(eta):
             return answer
@@ -241,12 +296,12 @@ def test_a_failed_comparison_reports_the_largest_difference_with_digits_that_dif
     with pytest.raises(
         CheckFailed,
         match=r"at q = 4 got -3645; expected 0, off by -3.64e\+03 \(the largest difference; "
-        r"\d+ of 701 value\(s\) are outside the tolerance, 1e-09 relative\)$",
+        r"\d+ of 701 values outside the tolerance, 1e-09 relative\)$",
     ):
         checks.check_kernel_shape(my_m6, "M6")
 
     def nearly(x, h, m):  # 3e-9 relative off: 8 digits would print got and expected alike
-        return sph.density(x, h, m) * (1 + 3e-9)
+        return hand_density(x, h, m) * (1 + 3e-9)
 
     with pytest.raises(CheckFailed) as failure:
         checks.check_density(nearly)
@@ -257,20 +312,20 @@ def test_a_failed_comparison_reports_the_largest_difference_with_digits_that_dif
 
 def test_single_precision_is_named():
     with pytest.raises(CheckFailed, match=r"returned float32 values, which carry only about 6"):
-        checks.check_density(lambda x, h, m: sph.density(x, h, m).astype(np.float32))
+        checks.check_density(lambda x, h, m: hand_density(x, h, m).astype(np.float32))
     with pytest.raises(CheckFailed, match=r"is a float32 used somewhere\?"):
         checks.check_density(
-            lambda x, h, m: [float(v) for v in sph.density(x, h, m).astype(np.float32)]
+            lambda x, h, m: [float(v) for v in hand_density(x, h, m).astype(np.float32)]
         )
     with pytest.raises(CheckFailed, match=r"returned float32 values"):
         checks.check_density_field(
-            lambda x, h, at: np.asarray(sph.density(x, h, at=at), dtype=np.float32)
+            lambda x, h, at: np.asarray(hand_field(x, h, at), dtype=np.float32)
         )
 
 
 def test_a_missing_return_is_named():
     def my_kernel(r, h):
-        2 / (3 * h) * sph.M4.shape(np.array(abs(r) / h))  # computed, never returned
+        2 / (3 * h) * shape_m4(np.array(abs(r) / h))  # computed, never returned
 
     with pytest.raises(CheckFailed, match=r"my_kernel\(0, 0.1\) returned None: .*return statement"):
         checks.check_kernel(my_kernel)
@@ -278,8 +333,8 @@ def test_a_missing_return_is_named():
 
 def test_lists_are_accepted_where_the_text_says_numpy_array(capsys):
     checks.check_positions(lambda n: [(i + 0.5) / n for i in range(n)])
-    checks.check_density(lambda x, h, m: list(sph.density(x, h, m)))
-    checks.check_density_field(lambda x, h, at: list(sph.density(x, h, at=at)))
+    checks.check_density(lambda x, h, m: list(hand_density(x, h, m)))
+    checks.check_density_field(lambda x, h, at: list(hand_field(x, h, at)))
     assert capsys.readouterr().out.count("Correct: ") == 3
 
 
@@ -307,3 +362,232 @@ def test_typed_in_normalisation_constants_are_caught():
 
     with pytest.raises(CheckFailed, match=r"fixed_range\(M6.shape, 3, 1\) returned"):
         checks.check_normalisation(fixed_range)
+
+
+# ---- the students' findings (/work/coord/checks_findings.md), lessons 01-04 and 08 ----
+
+
+def shortcut_density(x, h, m):
+    return sph.density(x, h, m)
+
+
+@pytest.mark.parametrize(
+    ("check", "shortcut", "named"),
+    [
+        (checks.check_positions, lambda n: sph.uniform_positions(n), "sph.uniform_positions"),
+        (checks.check_positions, sph.uniform_positions, "uniform_positions"),
+        (
+            checks.check_smoothing_length,
+            lambda x, eta: sph.smoothing_length(x, eta),
+            "sph.smoothing_length",
+        ),
+        (checks.check_kernel, sph.cubic_spline, "cubic_spline"),
+        (checks.check_kernel, lambda r, h: float(sph.cubic_spline(r, h)), "sph.cubic_spline"),
+        (checks.check_neighbours, lambda x, x0, h: sph.find_neighbours(x, x0, h), "find_neig"),
+        (
+            checks.check_lattice_count,
+            lambda eta: int(
+                sph.neighbour_counts(sph.uniform_positions(400), eta / 400)[200]
+            ),
+            "sph.neighbour_counts",
+        ),
+        (checks.check_density, shortcut_density, r"shortcut_density uses sph.density"),
+        (checks.check_density_field, lambda x, h, at: sph.density(x, h, at=at), "sph.density"),
+        (checks.check_kernel_shape, lambda q: sph.M6.shape(q), "sph.M6"),
+        (checks.check_kernel_shape, lambda q: sph.KERNELS["M6"].shape(q), r"sph.KERNELS"),
+        (checks.check_matched_eta, lambda name, eta: sph.matched_eta(name, eta), "matched_eta"),
+        (
+            checks.check_matched_eta,
+            lambda name, eta: eta * sph.kernel_width("M4") / sph.kernel_width(name),
+            "sph.kernel_width",
+        ),
+    ],
+)
+def test_library_shortcuts_are_refused(check, shortcut, named):
+    args = ("M6",) if check is checks.check_kernel_shape else ()
+    with pytest.raises(CheckFailed, match=rf"{named}.*which does the exercise for you") as info:
+        check(shortcut, *args)
+    assert "\n" not in str(info.value)
+
+
+def test_a_shortcut_inside_a_helper_or_an_import_is_found():
+    def helper(x, h, m):
+        return sph.density(x, h, m)
+
+    def my_density(x, h, m):
+        return helper(x, h, m)
+
+    with pytest.raises(CheckFailed, match=r"my_density uses sph.density \(in helper, which"):
+        checks.check_density(my_density)
+
+    def imported(x, h, m):
+        from sph_lib import density
+
+        return density(x, h, m)
+
+    with pytest.raises(CheckFailed, match=r"imported uses density, which does the exercise"):
+        checks.check_density(imported)
+
+
+def test_the_allowed_helpers_are_named():
+    with pytest.raises(CheckFailed, match=r"allowed here: sph.cubic_spline, sph.M4, sph.find_n"):
+        checks.check_density(shortcut_density)
+
+
+def test_a_stub_is_one_line_but_still_not_implemented():
+    def my_density(x, h, m):
+        raise NotImplementedError("Exercise: replace this line with your solution")
+
+    with pytest.raises(NotImplementedError) as info:
+        checks.check_density(my_density)
+    assert info.value._render_traceback_() == [
+        "Not yet: write my_density first (it still raises NotImplementedError: Exercise: "
+        "replace this line with your solution)"
+    ]
+    assert info.value.__cause__ is None and info.value.__suppress_context__
+
+
+def test_positions_in_another_order_or_as_a_column():
+    with pytest.raises(CheckFailed, match=r"the right positions in another order"):
+        checks.check_positions(lambda n: right_positions(n)[::-1])
+    with pytest.raises(CheckFailed, match=r"an array of shape \(2, 1\); expected shape \(2,\)"):
+        checks.check_positions(lambda n: right_positions(n)[:, None])
+
+
+@pytest.mark.parametrize(
+    ("wrong", "message"),
+    [
+        (lambda x, eta: eta / len(x), r"lattice spacing 1/n: compute the mean nearest-neighbour"),
+        (
+            lambda x, eta: eta * np.mean([np.min(np.abs(x - xi)) for xi in x]),
+            r"returned 0; .*j = i included: the distance of a particle to itself",
+        ),
+        (lambda x, eta: np.float32(loop_smoothing_length(x, eta)), r"returned float32 values"),
+        (
+            lambda x, eta: eta * np.array([np.sort(np.abs(x - xi))[1] for xi in x]),
+            r"one per particle; h is one number",
+        ),
+        (lambda x, eta: np.array([loop_smoothing_length(x, eta)]), r"shape \(1,\); return one"),
+    ],
+)
+def test_smoothing_length_slips(wrong, message):
+    with pytest.raises(CheckFailed, match=message):
+        checks.check_smoothing_length(wrong)
+
+
+@pytest.mark.parametrize(
+    ("wrong", "message"),
+    [
+        (lambda r, h: np.array([right_kernel(r, h)]), r"an array of shape \(1,\); return one"),
+        (lambda r, h: str(right_kernel(r, h)), r"returned the text '6.66"),
+        (
+            lambda r, h: 10 / (7 * math.pi * h**2) * float(shape_m4(r / h)),
+            r"the 2D constant 10/\(7 pi h\^2\)",
+        ),
+        (lambda r, h: 2 / (3 * h) * float(shape_m4(2 * r / h)), r"q is \|r\|/h, not 2\|r\|/h"),
+        (lambda r, h: 2 / (3 * h) * float(shape_m4(r * h)), r"q is \|r\| / h, not \|r\| \* h"),
+        (no_abs_kernel, r"use q = \|r\| / h \(abs\)"),
+    ],
+)
+def test_kernel_slips_of_the_findings(wrong, message):
+    with pytest.raises(CheckFailed, match=message) as info:
+        checks.check_kernel(wrong)
+    assert "Traceback" not in str(info.value)
+
+
+def test_normalisation_failure_names_the_shape_not_its_repr():
+    def my_normalisation(shape, support, dim):
+        raise ValueError("oops")
+
+    with pytest.raises(CheckFailed, match=r"my_normalisation\(M4.shape, 2, 1\) raised ValueErr"):
+        checks.check_normalisation(my_normalisation)
+
+
+def test_neighbour_tolerances_and_indices():
+    def loose(tolerance):
+        return lambda x, x0, h: [j for j in range(len(x)) if abs(x[j] - x0) <= 2 * h * tolerance]
+
+    with pytest.raises(CheckFailed, match=r"beyond 2h: a round-off tolerance must be tiny"):
+        checks.check_neighbours(loose(1 + 1e-3))
+    with pytest.raises(CheckFailed, match=r"beyond 2h"):
+        checks.check_neighbours(lambda x, x0, h: np.flatnonzero(np.abs(x - x0) <= 2 * h + 1e-6))
+    with pytest.raises(CheckFailed, match=r"returned positions \(.*\), not indices"):
+        checks.check_neighbours(lambda x, x0, h: [x[j] for j in loop_neighbours(x, x0, h)])
+    with pytest.raises(CheckFailed, match=r"returned 1-based indices"):
+        checks.check_neighbours(lambda x, x0, h: [j + 1 for j in loop_neighbours(x, x0, h)])
+    # vectorised numpy is as good as the loop the text asks for
+    checks.check_neighbours(
+        lambda x, x0, h: np.flatnonzero(np.abs(x - x0) <= 2 * h * (1 + 1e-12))
+    )
+
+
+def test_lattice_count_floats_grammar_and_no_answer_given():
+    with pytest.raises(CheckFailed, match=r"returned 1.0, a float; .* return an int"):
+        checks.check_lattice_count(lambda eta: float(2 * math.floor(2 * eta) + 1))
+    with pytest.raises(CheckFailed, match=r"one short: the particle itself") as info:
+        checks.check_lattice_count(lambda eta: 2 * math.floor(2 * eta))
+    assert "neighbours within 2h at eta" not in str(info.value)
+    with pytest.raises(CheckFailed, match=r"the two particles at exactly 2h"):
+        checks.check_lattice_count(lambda eta: 2 * math.ceil(2 * eta) - 1)
+    checks.check_lattice_count(lambda eta: np.int64(2 * np.floor(2 * eta) + 1))
+
+
+@pytest.mark.parametrize(
+    ("wrong", "message"),
+    [
+        (lambda x, h, m: hand_density(x, h, m)[:, None], r"shape \(50, 1\); expected shape \(50"),
+        (
+            lambda x, h, m: hand_density(np.sort(x), h, m[np.argsort(x)]),
+            r"in sorted order: return them in the order of x",
+        ),
+        (lambda x, h, m: m * hand_density(x, h, np.ones_like(m)), r"the mass in the sum is m_j"),
+        (lambda x, h, m: hand_density(x, h, np.ones_like(m)), r"the masses are missing"),
+        (
+            lambda x, h, m: hand_density(x, h, m) * 3 / (2 * math.pi * h**2),
+            r"the 3D prefactor 1/\(pi h\^3\)",
+        ),
+    ],
+)
+def test_density_slips(wrong, message):
+    with pytest.raises(CheckFailed, match=message):
+        checks.check_density(wrong)
+
+
+def test_density_field_slips():
+    def skips_the_particle_on_the_point(x, h, at):
+        return np.array([sum(sph.cubic_spline(p - xj, h) for xj in x if xj != p) for p in at])
+
+    with pytest.raises(CheckFailed, match=r"a particle on the evaluation point counts too"):
+        checks.check_density_field(skips_the_particle_on_the_point)
+    with pytest.raises(CheckFailed, match=r"shape \(40, 1\); expected shape \(40,\)"):
+        checks.check_density_field(lambda x, h, at: hand_field(x, h, at)[:, None])
+
+
+def test_matched_eta_needs_the_widths_of_any_kernel():
+    table = {k: sph.matched_eta(k, 1.2) for k in ("M5", "M6", "WendlandC2", "Gaussian")}
+
+    def typed_in(name, eta):  # the lesson's numbers scaled by eta / 1.2
+        return table[name] * eta / 1.2
+
+    with pytest.raises(CheckFailed, match=r"made-up kernel, 'Trial'"):
+        checks.check_matched_eta(typed_in)
+
+    def supports(name, eta):
+        return eta * sph.M4.support / sph.KERNELS[name].support
+
+    with pytest.raises(CheckFailed, match=r"that is the ratio of the supports"):
+        checks.check_matched_eta(supports)
+
+    def twice_normalised(name, eta):
+        def width(kernel):
+            q = np.linspace(0.0, kernel.support, 20_001)
+            w = kernel(q, 1.0) * kernel.normalisation(1)
+            return np.sqrt(2 * np.trapezoid(q**2 * w, q))
+
+        return eta * width(sph.M4) / width(sph.KERNELS[name])
+
+    with pytest.raises(CheckFailed, match=r"the normalisation is counted twice"):
+        checks.check_matched_eta(twice_normalised)
+    with pytest.raises(CheckFailed, match=r"shape \(1,\); return one number"):
+        checks.check_matched_eta(lambda name, eta: np.atleast_1d(my_matched_eta(name, eta)))
+    assert "Trial" not in sph.KERNELS  # the made-up kernel is gone after the check

@@ -331,10 +331,7 @@ def _number(got: Any, call: str, what: str = "one number") -> float:
             "np.atleast_1d)"
         )
     if shape != ():
-        raise CheckFailed(
-            f"{call} returned {_plain(got)} (shape {shape}); expected {what}"
-            + (", the sum over j, not the terms one by one" if len(shape) == 1 else "")
-        )
+        raise CheckFailed(f"{call} returned {_plain(got)} (shape {shape}); expected {what}")
     try:
         value = float(got)
     except (TypeError, ValueError):
@@ -354,7 +351,7 @@ def _integer(got: Any, call: str, what: str = "a count") -> int:
     value = _number(got, call, f"{what}, an integer")
     if value == int(value) if math.isfinite(value) else False:
         raise CheckFailed(
-            f"{call} returned {value:g}, a float; {what} is an integer: return an int "
+            f"{call} returned {value!r}, a float; {what} is an integer: return an int "
             "(int(...) around np.floor/np.ceil, which return floats)"
         )
     raise CheckFailed(f"{call} returned {value:.10g}, not a whole number; {what} is an integer")
@@ -2021,7 +2018,7 @@ def check_acceleration(my_acceleration: Callable[..., Any]) -> None:
         call = f"{my_acceleration.__name__}({int(i)}, x, rho, p, omega, h, m)"
         args = (x.copy(), state.rho.copy(), state.p.copy(), state.omega.copy(), state.h.copy())
         result = _call(my_acceleration, int(i), *args, m, shown=f"{int(i)}, x, rho, p, omega, h, m")
-        got = _number(result, call, "one number, dv_i/dt")
+        got = _number(result, call, "one number, dv_i/dt (the sum over j, not its terms)")
         if _close(got, expected, rel_tol=1e-8):
             continue
         hint = next(
