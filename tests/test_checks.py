@@ -136,7 +136,10 @@ def test_failure_renders_as_one_line_in_ipython():
             r"\(-0.025, 0.1\) returned .*W must depend on \|r\|",
         ),
         (lambda r, h: np.float32(right_kernel(r, h)), r"returned float32 values"),
-        (lambda r, h: [right_kernel(r, h)] * 2, r"returned \[6.666666667, 6.666666667\] \(shape \(2,\)\); expected one number"),
+        (
+            lambda r, h: [right_kernel(r, h)] * 2,
+            r"returned \[6.666666667, 6.666666667\] \(shape \(2,\)\); expected one number",
+        ),
     ],
 )
 def test_kernel_mistakes_are_named(wrong, message):
@@ -386,9 +389,7 @@ def shortcut_density(x, h, m):
         (checks.check_neighbours, lambda x, x0, h: sph.find_neighbours(x, x0, h), "find_neig"),
         (
             checks.check_lattice_count,
-            lambda eta: int(
-                sph.neighbour_counts(sph.uniform_positions(400), eta / 400)[200]
-            ),
+            lambda eta: int(sph.neighbour_counts(sph.uniform_positions(400), eta / 400)[200]),
             "sph.neighbour_counts",
         ),
         (checks.check_density, shortcut_density, r"shortcut_density uses sph.density"),
@@ -516,9 +517,7 @@ def test_neighbour_tolerances_and_indices():
     with pytest.raises(CheckFailed, match=r"returned 1-based indices"):
         checks.check_neighbours(lambda x, x0, h: [j + 1 for j in loop_neighbours(x, x0, h)])
     # vectorised numpy is as good as the loop the text asks for
-    checks.check_neighbours(
-        lambda x, x0, h: np.flatnonzero(np.abs(x - x0) <= 2 * h * (1 + 1e-12))
-    )
+    checks.check_neighbours(lambda x, x0, h: np.flatnonzero(np.abs(x - x0) <= 2 * h * (1 + 1e-12)))
 
 
 def test_lattice_count_floats_grammar_and_no_answer_given():

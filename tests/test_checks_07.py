@@ -15,6 +15,13 @@ def periodic_rho(x, h, self_term=True):
     return rho if self_term else rho - float(sph.cubic_spline(0.0, h))
 
 
+def periodic_nearest(x):
+    r = np.abs(x[:, None] - x[None, :])
+    r = np.minimum(r, 1 - r)
+    np.fill_diagonal(r, np.inf)
+    return float(np.mean(r.min(axis=1)))
+
+
 def bias_and_scatter(x, eta, *, h=None, self_term=True, rms=False, ddof=0, unit=None):
     h = sph.smoothing_length(x, eta) if h is None else h
     error = periodic_rho(x, h, self_term) / x.size - 1
@@ -36,18 +43,44 @@ def drho_dh(r, h, sign=1.0, prefactor=True, chain=True, self_term=True):
     return sign * -2 / (3 * h**2) * total
 
 
-def adaptive_h(x, i, eta, sign=1.0, self_term=True, iterate=True, start_eta_over_n=False):
+def adaptive_h(
+    x, i, eta, sign=1.0, self_term=True, iterate=True, start_eta_over_n=False, clamp=True, steps=100
+):
     """07's exercise 3 done right, or with a slip: (h_i, Newton-Raphson steps made)."""
     r = x - x[i] if self_term else np.delete(x, i) - x[i]
     h = eta / x.size if start_eta_over_n else sph.smoothing_length(x, eta)
-    for step in range(1, 101 if iterate else 1):
+    for step in range(1, steps + 1 if iterate else 1):
         rho = np.sum(sph.cubic_spline(r, h))
         slope = sign * drho_dh(r, h) + eta / h**2
-        new = np.clip(h - (rho - eta / h) / slope, 0.8 * h, 1.2 * h)
+        new = h - (rho - eta / h) / slope
+        new = np.clip(new, 0.8 * h, 1.2 * h) if clamp else new
         if abs(new - h) < 1e-10 * h:
             return float(new), step
         h = new
     return float(h), 0
+
+
+def adaptive_h_array_start(x, i, eta):
+    """The slip of finding 07 ex3: h kept as an array of shape (1,) from the start."""
+    r, h = x - x[i], np.atleast_1d(sph.smoothing_length(x, eta))
+    for step in range(1, 101):
+        rho = np.sum(sph.cubic_spline(r, h))
+        new = h - (rho - eta / h) / (drho_dh(r, h) + eta / h**2)
+        if abs(new - h) < 1e-10 * h:
+            return new, step
+        h = new
+    return h, 100
+
+
+def fixed_point_h(x, i, eta):
+    """The slip of finding 07 ex3: h <- clip(eta / rho), no f'."""
+    h = sph.smoothing_length(x, eta)
+    for step in range(1, 101):
+        new = np.clip(eta / np.sum(sph.cubic_spline(x - x[i], h)), 0.8 * h, 1.2 * h)
+        if abs(new - h) < 1e-10 * h:
+            return float(new), step
+        h = new
+    return float(h), 100
 
 
 def test_right_answers_pass(capsys):
@@ -57,8 +90,10 @@ def test_right_answers_pass(capsys):
     checks.check_drho_dh(drho_dh)
     checks.check_adaptive_h(adaptive_h)
     checks.check_adaptive_h(lambda x, i, eta: np.array(adaptive_h(x, i, eta)))
+    checks.check_adaptive_h(lambda x, i, eta: adaptive_h(x, i, eta, clamp=False))  # by design
+    checks.check_adaptive_h(lambda x, i, eta: list(adaptive_h(x, i, eta)))
     out = capsys.readouterr().out.splitlines()
-    assert len(out) == 6 and all(line.startswith("Correct: ") for line in out)
+    assert len(out) == 8 and all(line.startswith("Correct: ") for line in out)
 
 
 def test_the_library_agrees_with_the_checks_by_hand():
@@ -77,8 +112,8 @@ def test_the_library_agrees_with_the_checks_by_hand():
     [
         (
             lambda x, eta: bias_and_scatter(x, eta, h=eta / x.size),
-            r"expected .* \(h = 0\.8\d+ spacings\): that is h = eta/n; the exercise's h is eta "
-            r"times the mean nearest-neighbour distance, which disorder shortens$",
+            r"returned h = 1 spacings; expected 0\.8\d+: that is eta, the h of a lattice; "
+            r"disorder shortens the nearest distances \(h is checked first",
         ),
         (
             lambda x, eta: bias_and_scatter(x, eta, self_term=False),
@@ -89,17 +124,42 @@ def test_the_library_agrees_with_the_checks_by_hand():
             lambda x, eta: (
                 lambda h: (
                     h * x.size,
-                    *(lambda e: (e.mean(), e.std()))(sph.density(x, h) / x.size - 1),
+                    *(lambda e: (e.mean(), e.std()))(
+                        sph.cubic_spline(x[:, None] - x[None, :], h).sum(axis=1) / x.size - 1
+                    ),
                 )
             )(sph.smoothing_length(x, eta)),
             r"that is with open walls",
         ),
         (
+            lambda x, eta: tuple(
+                100 * v if k else v for k, v in enumerate(bias_and_scatter(x, eta))
+            ),
+            r"that is in percent: return fractions",
+        ),
+        (
+            lambda x, eta: (
+                lambda h, r: (
+                    h * x.size,
+                    *(lambda e: (e.mean(), e.std()))(
+                        sph.cubic_spline(r - np.floor(r), h).sum(axis=1) / x.size - 1
+                    ),
+                )
+            )(sph.smoothing_length(x, eta), x[:, None] - x[None, :]),
+            r"r - floor\(r\) puts every separation in \[0, 1\)",
+        ),
+        (
+            lambda x, eta: bias_and_scatter(
+                x, eta, h=eta * periodic_nearest(x), unit=lambda h, n: h * n
+            ),
+            r"that is with periodic nearest-neighbour distances",
+        ),
+        (
             lambda x, eta: bias_and_scatter(x, eta, unit=lambda h, n: h),
-            r"returned h = 0\.00\d+; give h in spacings, h n",
+            r"returned h = 0\.00\d+ spacings; expected 0\.8\d+: that is h itself; give h in spacings",
         ),
         (lambda x, eta: 0.1, r"must return three numbers \(h in spacings, bias, scatter\)"),
-        (lambda x, eta: (1.0, "0.1", None), r"must return three numbers"),
+        (lambda x, eta: (1.0, "0.1", None), r"item 1 of three numbers.* returned the text '0.1'"),
     ],
 )
 def test_bias_and_scatter_names_the_slip(answer, message):
@@ -137,13 +197,27 @@ def test_drho_dh_names_the_slip(answer, message):
             r"in 3 steps where Newton-Raphson needs 5: that is the count from h = eta/n; start "
             r"from the exercise's h, eta times the mean nearest-neighbour distance$",
         ),
-        (lambda x, i, eta: (adaptive_h(x, i, eta)[0], 1), r"start from the exercise's h and stop"),
+        (lambda x, i, eta: (adaptive_h(x, i, eta)[0], 1), r"h_i is right, so the count is off"),
+        (
+            lambda x, i, eta: (adaptive_h(x, i, eta)[0], adaptive_h(x, i, eta)[1] + 5),
+            r"h_i is right, so the count is off: count each update once",
+        ),
+        (lambda x, i, eta: fixed_point_h(x, i, eta), r"the fixed-point update h <- eta/rho"),
+        (lambda x, i, eta: adaptive_h(x, i, eta, steps=1), r"that is h after one Newton step"),
+        (
+            lambda x, i, eta: (np.array([adaptive_h(x, i, eta)[0]]), adaptive_h(x, i, eta)[1]),
+            r"item 0 .* an array of shape \(1,\); return one number, not an array",
+        ),
+        (
+            lambda x, i, eta: adaptive_h_array_start(x, i, eta),
+            r"raised ValueError: .*a number that should be one float is an array of shape \(1,\)",
+        ),
         (
             lambda x, i, eta: (1.1 * adaptive_h(x, i, eta)[0], 5),
             r"there rho h / eta = 1\.\d+, not 1",
         ),
         (lambda x, i, eta: 0.03, r"must return two numbers, h_i > 0 and the steps made"),
-        (lambda x, i, eta: (-0.03, 4), r"must return two numbers, h_i > 0"),
+        (lambda x, i, eta: (-0.03, 4), r"h_i must be > 0"),
     ],
 )
 def test_adaptive_h_names_the_slip(answer, message):
@@ -167,3 +241,26 @@ def test_messages_are_one_sentence():
         checks.check_bias_and_scatter(lambda x, eta: bias_and_scatter(x, eta, h=eta / x.size))
     message = str(caught.value)
     assert "\n" not in message and message.count(": ") <= 2
+
+
+@pytest.mark.parametrize(
+    ("check", "shortcut", "named"),
+    [
+        (
+            checks.check_bias_and_scatter,
+            lambda x, eta: (lambda h, e: (h * x.size, e.mean(), e.std()))(
+                sph.smoothing_length(x, eta),
+                sph.density(x, sph.smoothing_length(x, eta), boundary="periodic") / x.size - 1,
+            ),
+            "sph.density",
+        ),
+        (
+            checks.check_adaptive_h,
+            lambda x, i, eta: (float(sph.adaptive_smoothing_lengths(x, 1.0, eta).h[i]), 5),
+            "sph.adaptive_smoothing_lengths",
+        ),
+    ],
+)
+def test_library_shortcuts_are_refused(check, shortcut, named):
+    with pytest.raises(CheckFailed, match=rf"uses {named}.*which does the exercise for you"):
+        check(shortcut)

@@ -50,8 +50,9 @@ def test_right_answers_pass(capsys):
             "the volume is taken at i",
         ),
         (
-            lambda x, h, A, m, rho: (pair_matrices(x, h)[0] - np.eye(x.size) * M4(0.0, h))
-            @ (m / rho * A),
+            lambda x, h, A, m, rho: (
+                (pair_matrices(x, h)[0] - np.eye(x.size) * M4(0.0, h)) @ (m / rho * A)
+            ),
             "the j = i term is missing",
         ),
         (lambda x, h, A, m, rho: np.zeros(x.size - 1), "returned"),

@@ -11,6 +11,7 @@ caught: that error is the message.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -255,7 +256,7 @@ def _call(function: Callable[..., Any], *args: Any, shown: str | None = None) ->
         shown = shown if shown is not None else ", ".join(_short(a) for a in args)
         hint = ""
         text = str(error)
-        if "got array([" in text and text.count(",") <= 1 + text.count(", got"):
+        if re.search(r"got array\(\[[^,\]]*\]\)", text):
             hint = (
                 ": a number that should be one float is an array of shape (1,) (from an input "
                 "given as an array, or a sum kept as an array): use float(value) or value[0]"
@@ -1585,7 +1586,8 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
     (1,)) must agree to 1e-8 relative with :func:`~sph_lib.adaptive.adaptive_smoothing_lengths`
     converged to 1e-12, and the number of steps (the last, small one included) with the same
     loop's to within one, by design: counting the last step or not both pass, and so does a
-    loop without the clamp (on these particle sets the clamp is never reached). The library's
+    loop without the clamp (on these particle sets an unclamped loop finds the same h_i in
+    the same number of steps, within one; tests/test_checks_07.py runs it). The library's
     adaptive solver is refused; sph.smoothing_length, the kernel and the student's own
     my_drho_dh are allowed.
 
@@ -1615,27 +1617,44 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
         (jittered_positions(80, 0.45, seed=6), 7, 1.5),
     ]
     sigma = M4.normalisation(1)
+    answers = []
     for x, i, eta in cases:
         call = f"{my_adaptive_h.__name__}(<{x.size} positions>, {i}, {eta:g})"
         got = _call(my_adaptive_h, x.copy(), i, eta, shown=f"<{x.size} positions>, {i}, {eta:g}")
         h, steps = _numbers(got, 2, call, "two numbers, h_i > 0 and the steps made")
         if not h > 0:
             raise CheckFailed(f"{call} returned h_i = {h:.10g}; h_i must be > 0")
-        expected = float(adaptive_smoothing_lengths(x, 1.0, eta, tolerance=1e-12).h[i])
-        _, newton_steps = _newton_one(x, i, eta)
+        answers.append((call, h, steps))
+    expected_h = [
+        float(adaptive_smoothing_lengths(x, 1.0, eta, tolerance=1e-12).h[i]) for x, i, eta in cases
+    ]
+    counts = [_newton_one(x, i, eta)[1] for x, i, eta in cases]
+    for (x, i, eta), (call, h, steps), expected, newton_steps in zip(
+        cases, answers, expected_h, counts, strict=True
+    ):
         if math.isclose(h, expected, rel_tol=1e-8):
             if abs(steps - newton_steps) <= 1:
                 continue
-            if abs(steps - _newton_one(x, i, eta, start=eta / x.size)[1]) <= 1:
+            # a slip is named when it explains the counts of every case whose h_i is right
+            right = [
+                (c, a)
+                for c, a, e in zip(cases, answers, expected_h, strict=True)
+                if math.isclose(a[1], e, rel_tol=1e-8)
+            ]
+
+            def explains(**variant: Any) -> bool:
+                return all(abs(a[2] - _newton_one(*c, **variant)[1]) <= 1 for c, a in right)
+
+            if all(abs(a[2] - _newton_one(*c, start=c[2] / c[0].size)[1]) <= 1 for c, a in right):
                 slip = "that is the count from h = eta/n; start from the exercise's h, eta times "
                 slip += "the mean nearest-neighbour distance"
-            elif abs(steps - _newton_one(x, i, eta, update="fixed")[1]) <= 1:
+            elif explains(update="flipped"):
+                slip = "f' = d rho/dh + eta/h^2 is off (check the sign of d rho/dh)"
+            elif explains(update="fixed"):
                 slip = (
                     "that is the count of the fixed-point update h <- eta/rho (no f'); "
                     "Newton-Raphson divides f by f' = d rho/dh + eta/h^2"
                 )
-            elif abs(steps - _newton_one(x, i, eta, update="flipped")[1]) <= 1:
-                slip = "f' = d rho/dh + eta/h^2 is off (check the sign of d rho/dh)"
             else:
                 slip = (
                     "h_i is right, so the count is off: count each update once, the last small "
