@@ -156,7 +156,8 @@ def test_the_library_agrees_with_the_checks_by_hand():
         ),
         (
             lambda x, eta: bias_and_scatter(x, eta, unit=lambda h, n: h),
-            r"returned h = 0\.00\d+ spacings; expected 0\.8\d+: that is h itself; give h in spacings",
+            r"returned h = 0\.00\d+ spacings; expected 0\.8\d+: that is h itself; give h in "
+            r"spacings",
         ),
         (lambda x, eta: 0.1, r"must return three numbers \(h in spacings, bias, scatter\)"),
         (lambda x, eta: (1.0, "0.1", None), r"item 1 of three numbers.* returned the text '0.1'"),

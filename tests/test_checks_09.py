@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import sph_lib as sph
 from sph_lib import M4
 from sph_lib.course import checks
 from sph_lib.course.checks import CheckFailed
@@ -73,7 +74,8 @@ def test_interpolant_slips_are_named(wrong, hint):
             "A_i is not subtracted",
         ),
         (lambda x, h, A, m, rho: h * student_gradient(x, h, A, m, rho), "a factor 1/h is missing"),
-        (lambda *args: "slope", "not an array of numbers"),
+        (lambda *args: "slope", "returned the text 'slope'; return numbers, not a string"),
+        (lambda *args: student_gradient(*args)[:, None], r"shape \(\d+, 1\); expected shape"),
     ],
 )
 def test_gradient_slips_are_named(wrong, hint):
@@ -89,7 +91,8 @@ def test_gradient_slips_are_named(wrong, hint):
             lambda n, e: -np.log(e[-1] / e[0]) / np.log(n[-1] / n[0]),
             "uses only the first and last points",
         ),
-        (lambda n, e: [2.0], "expected"),
+        (lambda n, e: [2.0], r"an array of shape \(1,\); return one number"),
+        (lambda n, e: np.float64(2.0), r"returned 2; expected 1.69"),
     ],
 )
 def test_order_slips_are_named(wrong, hint):
@@ -104,3 +107,36 @@ def test_a_stub_raises_its_own_error():
     for check in (checks.check_interpolant, checks.check_difference_gradient):
         with pytest.raises(NotImplementedError):
             check(stub)
+
+
+@pytest.mark.parametrize(
+    ("check", "shortcut", "named"),
+    [
+        (
+            checks.check_interpolant,
+            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m, rho),
+            "sph.interpolate",
+        ),
+        (
+            checks.check_interpolant,
+            lambda x, h, A, m, rho: sph.density(x, h, m * A / rho),
+            "sph.density",
+        ),
+        (
+            checks.check_difference_gradient,
+            lambda x, h, A, m, rho: sph.gradient(x, h, A, m, rho, form="difference"),
+            "sph.gradient",
+        ),
+    ],
+)
+def test_library_shortcuts_are_refused(check, shortcut, named):
+    with pytest.raises(CheckFailed, match=rf"uses {named}.*which does the exercise for you"):
+        check(shortcut)
+
+
+def test_the_worst_point_is_reported_with_digits_that_differ():
+    def nearly(x, h, A, m, rho):
+        return student_interpolate(x, h, A, m, rho) * (1 + 3e-9)
+
+    with pytest.raises(CheckFailed, match=r"\(the largest difference; \d+ of \d+ outside 1e-9\)"):
+        checks.check_interpolant(nearly)

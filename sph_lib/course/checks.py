@@ -98,8 +98,8 @@ def _is_forbidden(value: Any, forbidden: tuple[str, ...]) -> bool:
         target = _library_object(spec)
         if spec.endswith(".*"):
             home = getattr(value, "__module__", None)
-            if value is target or (home == target.__name__ and not isinstance(value, type(math))):
-                return True
+            if home == target.__name__ and not isinstance(value, type(math)):
+                return True  # defined in that module (a module itself is not the shortcut)
         elif value is target:
             return True
     return False
@@ -1642,7 +1642,7 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
                 if math.isclose(a[1], e, rel_tol=1e-8)
             ]
 
-            def explains(**variant: Any) -> bool:
+            def explains(right: list[Any] = right, **variant: Any) -> bool:
                 return all(abs(a[2] - _newton_one(*c, **variant)[1]) <= 1 for c, a in right)
 
             if all(abs(a[2] - _newton_one(*c, start=c[2] / c[0].size)[1]) <= 1 for c, a in right):
@@ -1936,16 +1936,16 @@ def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
         if _close(got, expected, rel_tol=1e-6):
             continue
         slips = {
-            "that is the starting guess: iterate p <- p - f(p)/f'(p)": 0.5 * (left[2] + right[2]),
-            "that is p after one Newton step: repeat the step until p stops changing": (
-                _star_pressure(left, right, 1.4, steps=1)
+            "the velocity jump u_R - u_L is missing from f(p)": _star_pressure(
+                left, right, 1.4, jump=0.0
             ),
             "the velocity jump has the wrong sign: the term is u_R - u_L": _star_pressure(
                 left, right, 1.4, jump=-1.0
             ),
-            "the velocity jump u_R - u_L is missing from f(p)": _star_pressure(
-                left, right, 1.4, jump=0.0
+            "that is p after one Newton step: repeat the step until p stops changing": (
+                _star_pressure(left, right, 1.4, steps=1)
             ),
+            "that is the starting guess: iterate p <- p - f(p)/f'(p)": 0.5 * (left[2] + right[2]),
         }
         hint = next(
             (
