@@ -254,6 +254,29 @@ def my_matched_eta(name, eta):
     return eta * kernel_width(sph.M4) / kernel_width(sph.KERNELS[name])
 
 
+def test_in_a_kernel_a_stub_shows_one_line_and_stays_not_implemented():
+    import nbformat
+    from nbclient import NotebookClient
+
+    notebook = nbformat.v4.new_notebook(
+        cells=[
+            nbformat.v4.new_code_cell(
+                "from sph_lib.course import checks\n"
+                "def my_kernel(r, h):\n"
+                "    raise NotImplementedError('Exercise: replace this line with your solution')\n"
+            ),
+            nbformat.v4.new_code_cell("checks.check_kernel(my_kernel)"),
+        ]
+    )
+    NotebookClient(notebook, timeout=60, kernel_name="python3", allow_errors=True).execute()
+    (error,) = notebook.cells[1].outputs
+    assert error.ename == "NotImplementedError" and len(error.traceback) == 1
+    assert error.traceback[0] == (
+        "Not yet: write my_kernel first (it still raises NotImplementedError: Exercise: replace "
+        "this line with your solution)"
+    )
+
+
 def test_checks_beyond_the_exercise(capsys):
     checks.check_kernel_shape(my_m6, "M6")
     checks.check_matched_eta(my_matched_eta)

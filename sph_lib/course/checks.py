@@ -3,9 +3,21 @@
 Each ``check_*`` function calls the student's function on many inputs and compares it with the
 library. Right: it prints one sentence starting "Correct:". Wrong: it raises
 :class:`CheckFailed`, an ``AssertionError`` (so autograders such as nbgrader count it) that
-Jupyter shows as one plain sentence: which input, what was expected, what came back. A student
-function that still raises ``NotImplementedError`` (the stub of the student edition) is not
-caught: that error is the message.
+Jupyter shows as one plain sentence: which input, what was expected, what came back, and the
+common slip by name when it is one.
+
+Rules shared by every check:
+
+* A student function that hands the exercise's job to the library is refused before it runs
+  (:func:`_refuse_shortcuts`: each check names the sph_lib functions it forbids and the ones it
+  allows; numpy is always allowed).
+* An answer that is one number may be a Python or numpy float or int or a 0-d array; an array
+  of shape (1,) is refused everywhere with the same sentence, "return one number, not an
+  array" (:func:`_number`). A count must be an int (:func:`_integer`). An array answer must
+  have the expected shape; a column (50, 1) for (50,) is named (:func:`_as_float_array`).
+* Numbers are printed plainly (no ``np.float64(...)``), with enough digits to differ.
+* A student function that still raises ``NotImplementedError`` (the stub of the student
+  edition) raises ``NotImplementedError`` again, with a one-line message naming the function.
 """
 
 from __future__ import annotations
@@ -65,13 +77,6 @@ class CheckFailed(AssertionError):
 
     def _render_traceback_(self) -> list[str]:
         # IPython shows this instead of a traceback: the sentence is the whole message
-        return [f"Not yet: {self}"]
-
-
-class NotWrittenYet(NotImplementedError):
-    """The student's function is still the stub: a NotImplementedError shown as one line."""
-
-    def _render_traceback_(self) -> list[str]:
         return [f"Not yet: {self}"]
 
 
@@ -227,9 +232,12 @@ def _refuse_shortcuts(
     name = getattr(function, "__name__", "your function")
     may = f" (allowed here: {', '.join(allowed)}; numpy is fine)" if allowed else " (numpy is fine)"
     if _from_library(function) or _is_forbidden(function, forbidden):
+        own = getattr(function, "__qualname__", name)
+        if "<lambda>" in own:
+            own = f"function from {getattr(function, '__module__', 'sph_lib')}"
         raise CheckFailed(
-            f"the function given is the library's own {getattr(function, '__qualname__', name)}"
-            f", which does the exercise for you: {job}{may}"
+            f"the function given is the library's own {own}, which does the exercise for you: "
+            f"{job}{may}"
         )
     for text, value, owner in _references(function):
         if _is_forbidden(value, forbidden):
@@ -242,16 +250,19 @@ def _refuse_shortcuts(
 def _call(function: Callable[..., Any], *args: Any, shown: str | None = None) -> Any:
     """Call the student's function; turn any error into one sentence.
 
-    A ``NotImplementedError`` (the stub of the student edition) stays one: it is raised again
-    as :class:`NotWrittenYet`, a ``NotImplementedError`` that IPython shows as one line.
+    A ``NotImplementedError`` (the stub of the student edition) stays one, with the same
+    type (the student edition's test and nbgrader look for ``NotImplementedError``) and a
+    short message naming the function; IPython shows it as that one line.
     """
     name = getattr(function, "__name__", "your function")
     try:
         return function(*args)
     except NotImplementedError as error:
-        raise NotWrittenYet(
+        stub = NotImplementedError(
             f"write {name} first (it still raises NotImplementedError: {error})"
-        ) from None
+        )
+        stub._render_traceback_ = lambda: [f"Not yet: {stub}"]  # type: ignore[attr-defined]
+        raise stub from None
     except Exception as error:  # the student's code may fail in any way: report it plainly
         shown = shown if shown is not None else ", ".join(_short(a) for a in args)
         hint = ""
@@ -1192,8 +1203,9 @@ def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
                 hint = " (rounded down: particle i feels the edge while i + 1 < 2 eta)"
             raise CheckFailed(
                 f"{call} returned {got}; at eta = {eta:g}, "
-                f"{measured} particle{'s' if measured != 1 else ''} at each edge have a density "
-                f"that differs from the interior{hint}"
+                f"{measured} particle{'s' if measured != 1 else ''} at each edge "
+                f"{'have' if measured != 1 else 'has'} a density that differs from the "
+                f"interior{hint}"
             )
     _passed(f"your prediction matches the measured edge zone for all {len(etas)} values of eta.")
 
@@ -1476,7 +1488,10 @@ def check_bias_and_scatter(my_bias_and_scatter: Callable[[Any, float], Any]) -> 
         elif close(my_bias, open_walls[0]):
             slip = "that is with open walls: wrap the separations, r - round(r), for periodic ones"
         else:
-            slip = "bias is the mean and scatter the standard deviation of rho_i/n - 1"
+            slip = (
+                "bias is the mean and scatter the standard deviation of rho_i/n - 1 (np.std "
+                "with ddof 0 or 1 both pass)"
+            )
         raise CheckFailed(
             f"{call} returned bias {my_bias:.8g}, scatter {my_scatter:.8g}; expected "
             f"{bias:.8g} and {scatter:.8g} (h = {h * n:.4f} spacings): {slip}"
