@@ -132,7 +132,9 @@ def random_positions(n: int, seed: int) -> np.ndarray:
     """
     n = _particle_count(n)
     rng = np.random.default_rng(as_count(seed, "seed", minimum=0))
-    return np.sort(1.0 - rng.random(n))  # random() is in [0, 1): 1 - it is in (0, 1]
+    # random() is in [0, 1), so 1 - it is in (0, 1]; the one value that would sit on the wall
+    # (probability 2^-53 a draw) moves to the largest float below 1: the positions are in (0, 1)
+    return np.sort(np.minimum(1.0 - rng.random(n), np.nextafter(1.0, 0.0)))
 
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(8)

@@ -56,3 +56,18 @@ def test_duplicates_are_allowed_while_h_stays_positive():
     x = np.array([0.1, 0.1, 0.5, 0.9])
     # nearest distances: 0, 0, 0.4, 0.4
     assert sph.smoothing_length(x, 1.0) == pytest.approx(0.2)
+
+
+def test_random_positions_never_touch_the_walls(monkeypatch):
+    """A draw of exactly 0 from the generator (1 - 0 = 1, on the wall) stays inside (0, 1)."""
+    import numpy as np
+
+    import sph_lib as sph
+
+    class Zeros:
+        def random(self, n):
+            return np.zeros(n)
+
+    monkeypatch.setattr(np.random, "default_rng", lambda seed: Zeros())
+    x = sph.random_positions(3, seed=0)
+    assert np.all((x > 0) & (x < 1)) and x.max() == np.nextafter(1.0, 0.0)
