@@ -31,7 +31,10 @@ the kernel, :math:`\\partial W_{ij} / \\partial x_i = (\\sigma / h^2)\\, w'(q_{i
 
 (9.4) is exact for a constant field, (9.6) for a linear one as well, at any particle
 positions and at an open edge; (9.5) is the form of the momentum equation, whose pair forces
-are equal and opposite. All sums use the pair walks of :mod:`sph_lib.pairs`.
+are equal and opposite *only with one h for all particles*: with one h per particle (gather,
+:math:`\\partial_i W(r_{ij}, h_i)`) the pair terms no longer cancel and (9.5) does not conserve
+momentum (a conservative code symmetrises :math:`W_{ij}` or uses the grad-h form, lesson 10).
+All sums use the pair walks of :mod:`sph_lib.pairs`.
 """
 
 from __future__ import annotations
@@ -276,10 +279,14 @@ def gradient(
 
     ``"plain"`` differentiates (9.2) as it stands; ``"difference"`` subtracts :math:`A_i`
     times the gradient of the partition of unity (exact for a constant field); ``"symmetric"``
-    is the conservative form of the SPH momentum equation; ``"linear"`` divides the difference
-    form by the discrete first moment :math:`\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}`, which is
-    1 for the integral but not for a sum, so that a linear field is exact everywhere (a
-    particle with no neighbour in its support gets 0 there).
+    is the form of the SPH momentum equation, conservative (:math:`\\sum_i V_i (\\partial_x A)_i
+    = 0` on a periodic box) only with a scalar ``h``: with one h per particle the pair terms
+    :math:`\\partial_i W(r_{ij}, h_i)` and :math:`\\partial_j W(r_{ji}, h_j)` differ, and the total
+    is not 0 (use the grad-h momentum equation of lesson 10 for that); ``"linear"`` divides the
+    difference form by the discrete first moment
+    :math:`\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}`, which is 1 for the integral but not for
+    a sum, so that a linear field is exact everywhere (a particle with no neighbour in its
+    support gets 0 there).
 
     Parameters
     ----------

@@ -232,6 +232,29 @@ def test_symmetric_form_conserves_momentum(jittered):
     assert abs(total["difference"]) > 1e-3
 
 
+def test_symmetric_form_does_not_conserve_momentum_with_one_h_per_particle():
+    """Documented: with array h (gather, dW(r_ij, h_i)) the pair terms of (9.5) do not cancel.
+
+    Lesson 09's set-up (n = 200, jitter 0.3, periodic, eta = 1.2): one h gives a total of 0 to
+    round-off; adaptive h gives +0.268, more than the non-conservative difference form (9e-3).
+    """
+    x = sph.jittered_positions(200, 0.3, seed=2)
+    m = np.full(x.size, 1.0 / x.size)
+    pressure = 1.0 + 0.5 * np.sin(2 * np.pi * x)
+
+    def total(h, form):
+        rho = sph.density(x, h, m, boundary="periodic")
+        force = sph.gradient(x, h, pressure, m, rho, form=form, boundary="periodic")
+        return float(np.sum(m / rho * force))
+
+    one_h = sph.smoothing_length(x, 1.2)
+    per_particle = sph.adaptive_smoothing_lengths(x, m, 1.2, boundary="periodic").h
+    assert abs(total(one_h, "symmetric")) < 1e-12
+    assert abs(total(np.full(x.size, one_h), "symmetric")) < 1e-12  # an array of one value is fine
+    assert abs(total(per_particle, "symmetric")) > 0.1
+    assert abs(total(per_particle, "symmetric")) > 10 * abs(total(per_particle, "difference"))
+
+
 @settings(max_examples=30, deadline=None)
 @given(st.lists(st.floats(0.001, 0.999), min_size=5, max_size=30, unique=True), st.floats(0.8, 3.0))
 def test_property_gradient_is_the_brute_force(values, eta):

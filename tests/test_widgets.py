@@ -134,3 +134,15 @@ def test_jitter_explorer_reports_bias_and_scatter_and_follows_the_data():
     assert explorer.image.value != before
     explorer.set(n=1000)
     assert len(whole.lines[1].get_xdata()) == 0  # no field between 1000 particles: a hairball
+
+
+def test_player_frames_carry_the_status_line_and_leave_the_explorer_as_it_was():
+    explorer = widgets.interpolation_explorer(n=50, eta=1.2, form="difference")
+    before = explorer.render()
+    status = explorer.status.value
+    player = widgets.precomputed_sweep(explorer, "form", ["plain", "linear"])
+    assert "precomputed sweep of form over plain, linear" in repr(player)
+    assert explorer.render() == before and explorer.status.value == status
+    assert explorer.figure.get_suptitle() == ""  # the frame title is gone from the live figure
+    title = widgets._frame_title({"n": 50, "form": "plain"}, "n = 50, &eta; = 1.20: <b>err</b>")
+    assert title == "n = 50  form = plain\nn = 50, η = 1.20: err"

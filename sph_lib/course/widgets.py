@@ -16,9 +16,10 @@ from __future__ import annotations
 import io
 import math
 import re
+import textwrap
 import time
 from collections.abc import Callable, Mapping, Sequence
-from html import escape
+from html import escape, unescape
 from typing import Any
 
 import ipywidgets as widgets
@@ -734,6 +735,13 @@ def _shown(value: Any) -> str:
     return f"{value:g}" if isinstance(value, int | float) else str(value)
 
 
+def _frame_title(values: Mapping[str, Any], status: str, width: int = 120) -> str:
+    """A player frame's title: the controls' values, then the status line as plain text."""
+    plain = unescape(re.sub(r"<[^>]+>", "", status))
+    line = "  ".join(f"{key} = {_shown(value)}" for key, value in values.items())
+    return line + "\n" + textwrap.fill(plain, width)
+
+
 class PrecomputedSweep:
     """An explorer's figure for a list of values of one slider, as a self-contained HTML player.
 
@@ -772,7 +780,8 @@ def precomputed_sweep(
     A saved slider cannot recompute without a Python kernel; this precomputes the frames with
     the explorer's own figure and update function (matplotlib's ``to_jshtml``), so the sweep
     plays in an HTML report on its own. The other controls keep their current values, and the
-    explorer is redrawn as it was afterwards. Each frame is labelled with the values used.
+    explorer is redrawn as it was afterwards. Each frame is titled with the values used and the
+    explorer's status line (its measured numbers), above the axes.
 
     Parameters
     ----------
@@ -806,26 +815,23 @@ def precomputed_sweep(
         raise ValueError("values must hold at least one value, got none")
     base = explorer.values()
     figure = explorer.figure
-    axes = figure.axes[0]  # the label sits inside the first axes, clear of every title
-    label = axes.text(
-        0.015,
-        0.97,
-        "",
-        transform=axes.transAxes,
-        ha="left",
-        va="top",
-        fontsize=11,
-        color="0.1",
-        zorder=10,
-        bbox={"facecolor": "white", "edgecolor": "0.6", "alpha": 0.85},
-    )
+    settings = [{**base, name: value} for value in values]
+    # each frame's title: the values used and the explorer's status line (its measured errors),
+    # above the axes (constrained layout makes room), so it covers neither data nor legend
+    titles = [_frame_title(current, explorer._update(**current)) for current in settings]
+    lines = max(title.count("\n") for title in titles)
+    titles = [title + "\n" * (lines - title.count("\n")) for title in titles]  # no jumps
+    positions = [ax.get_position(original=True) for ax in figure.axes]
+    figure.set_layout_engine("constrained")  # for the frames only: room for the title
+    label = figure.suptitle("", x=0.01, ha="left", fontsize=10, color="0.1")
+    label.set_visible(True)
+    label.set_in_layout(True)
     for artist in explorer._dynamic:
         artist.set_animated(False)  # full frames: every artist drawn by savefig
 
     def frame(k: int) -> list[Artist]:
-        current = {**base, name: values[k]}
-        explorer._update(**current)
-        label.set_text("  ".join(f"{key} = {_shown(value)}" for key, value in current.items()))
+        explorer._update(**settings[k])
+        label.set_text(titles[k])
         return [label]
 
     try:
@@ -844,7 +850,12 @@ def precomputed_sweep(
         finally:
             figure.set_dpi(original_dpi)
     finally:
-        label.remove()
+        label.set_text("")  # the live explorer has its status line under the figure instead
+        label.set_visible(False)
+        label.set_in_layout(False)
+        figure.set_layout_engine("none")  # back to the live explorer's fixed layout
+        for ax, position in zip(figure.axes, positions, strict=True):
+            ax.set_position(position)
         for artist in explorer._dynamic:
             artist.set_animated(True)
         explorer.set(**base)
