@@ -50,8 +50,9 @@ def test_right_answers_pass(capsys):
             "the volume is taken at i",
         ),
         (
-            lambda x, h, A, m, rho: (pair_matrices(x, h)[0] - np.eye(x.size) * M4(0.0, h))
-            @ (m / rho * A),
+            lambda x, h, A, m, rho: (
+                (pair_matrices(x, h)[0] - np.eye(x.size) * M4(0.0, h)) @ (m / rho * A)
+            ),
             "the j = i term is missing",
         ),
         (lambda x, h, A, m, rho: np.zeros(x.size - 1), "returned"),
@@ -103,3 +104,145 @@ def test_a_stub_raises_its_own_error():
     for check in (checks.check_interpolant, checks.check_difference_gradient):
         with pytest.raises(NotImplementedError):
             check(stub)
+
+
+def student_gradient_order(sizes, eta):
+    """Exercise 3 as a student writes it, with the Exercise 2 gradient."""
+    errors = []
+    for n in sizes:
+        x = (np.arange(n) + 0.5) / n
+        h = eta / n
+        slope = student_gradient(x, h, np.sin(2 * np.pi * x), np.full(n, 1.0 / n), np.ones(n))
+        inside = (x > 2 * h) & (x < 1 - 2 * h)
+        errors.append(np.abs(slope - 2 * np.pi * np.cos(2 * np.pi * x))[inside].max())
+    return float(-np.polyfit(np.log(sizes), np.log(errors), 1)[0])
+
+
+def test_gradient_order_passes_and_is_the_lessons_numbers(capsys):
+    assert_passes(checks.check_gradient_order, student_gradient_order, capsys)
+    sizes = np.array([50, 100, 200, 400])
+    assert student_gradient_order(sizes, 1.0) == pytest.approx(2.0, abs=0.01)  # integer eta
+    assert abs(student_gradient_order(sizes, 1.2)) < 0.1  # D - 1 = 2.24 %: no convergence
+
+
+def all_particles(sizes, eta):
+    errors = []
+    for n in sizes:
+        x = (np.arange(n) + 0.5) / n
+        slope = student_gradient(x, eta / n, np.sin(2 * np.pi * x), np.full(n, 1 / n), np.ones(n))
+        errors.append(np.abs(slope - 2 * np.pi * np.cos(2 * np.pi * x)).max())
+    return float(-np.polyfit(np.log(sizes), np.log(errors), 1)[0])
+
+
+def density_volumes(sizes, eta):
+    errors = []
+    for n in sizes:
+        x = (np.arange(n) + 0.5) / n
+        h = eta / n
+        rho = pair_matrices(x, h)[0] @ np.full(n, 1 / n)
+        slope = student_gradient(x, h, np.sin(2 * np.pi * x), np.full(n, 1 / n), rho)
+        inside = (x > 2 * h) & (x < 1 - 2 * h)
+        errors.append(np.abs(slope - 2 * np.pi * np.cos(2 * np.pi * x))[inside].max())
+    return float(-np.polyfit(np.log(sizes), np.log(errors), 1)[0])
+
+
+@pytest.mark.parametrize(
+    ("wrong", "hint"),
+    [
+        (lambda s, eta: -student_gradient_order(s, eta), "the order is minus it"),
+        (all_particles, "within 2h of a wall are included"),
+        (density_volumes, "not m / rho from a density sum"),
+        (lambda s, eta: np.array([student_gradient_order(s, eta)]), "return one number, a float"),
+        (
+            lambda s, eta: student_gradient_order(s, eta) + 1e-3,
+            r"expected -?\d\.\d{6} \(to 1e-6\)$",
+        ),
+    ],
+)
+def test_gradient_order_slips_are_named(wrong, hint):
+    with pytest.raises(CheckFailed, match=hint) as info:
+        checks.check_gradient_order(wrong)
+    assert str(info.value).count("\n") == 0
+
+
+def sorted_only(x, h, A, m, rho):
+    """A local loop over the index neighbours i-15..i+15: right only when x is sorted."""
+    W, _ = pair_matrices(x, h)
+    band = np.abs(np.subtract.outer(np.arange(x.size), np.arange(x.size))) <= 15
+    return (W * band) @ (m / rho * A)
+
+
+@pytest.mark.parametrize(
+    ("wrong", "hint"),
+    [
+        (lambda x, h, A, m, rho: pair_matrices(x, h)[0] @ A, "you summed A_j W_ij"),
+        (lambda x, h, A, m, rho: A * (pair_matrices(x, h)[0] @ (m / rho)), "A_i stands in"),
+        (
+            lambda x, h, A, m, rho: sph_periodic(x, h, A, m, rho),
+            "no periodic images",
+        ),
+        (lambda x, h, A, m, rho: student_interpolate(x, h, A, m, rho)[:, None], r"shape \("),
+        (lambda x, h, A, m, rho: 1.0, "returned one number"),
+    ],
+)
+def test_more_interpolant_slips_are_named(wrong, hint):
+    with pytest.raises(CheckFailed, match=hint) as info:
+        checks.check_interpolant(wrong)
+    assert str(info.value).count("\n") == 0
+
+
+def sph_periodic(x, h, A, m, rho):
+    import sph_lib
+
+    return sph_lib.interpolate(x, h, A, m, rho, boundary="periodic")
+
+
+def test_a_local_loop_is_named_when_x_is_unsorted():
+    with pytest.raises(CheckFailed, match="x is not sorted here") as info:
+        checks.check_interpolant(sorted_only)  # the sorted lattice passes, a shuffled set fails
+    assert "your result at particle" in str(info.value)
+
+
+def no_sign(x, h, A, m, rho):
+    r = x[:, None] - x[None, :]
+    dW = M4.normalisation(1) / h**2 * M4.shape_derivative(np.abs(r) / h)
+    return np.sum((m / rho)[None, :] * (A[None, :] - A[:, None]) * dW, axis=1)
+
+
+def nan_self_term(x, h, A, m, rho):
+    r = x[:, None] - x[None, :]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dW = M4.normalisation(1) / h**2 * M4.shape_derivative(np.abs(r) / h) * r / np.abs(r)
+    return np.sum((m / rho)[None, :] * (A[None, :] - A[:, None]) * dW, axis=1)
+
+
+def finite_difference_kernel(x, h, A, m, rho):
+    r = x[:, None] - x[None, :]
+    eps = 1e-4 * h
+    dW = (M4(r + eps, h) - M4(r - eps, h)) / (2 * eps)
+    return np.sum((m / rho)[None, :] * (A[None, :] - A[:, None]) * dW, axis=1)
+
+
+@pytest.mark.parametrize(
+    ("wrong", "hint"),
+    [
+        (no_sign, r"sign\(x_i - x_j\) is missing"),
+        (nan_self_term, "0/0 on the j = i term"),
+        (finite_difference_kernel, "finite difference"),
+        (
+            lambda x, h, A, m, rho: student_gradient(x, h, A, m, rho) / M4.normalisation(1),
+            "sigma = 2/3 is missing",
+        ),
+        (lambda x, h, A, m, rho: student_gradient(x, h, A, m, rho) * h**2, "the 1/h"),
+        (lambda x, h, A, m, rho: student_gradient(x, h, A, m, rho) / h, "not / h"),
+        (
+            lambda x, h, A, m, rho: m / rho * student_gradient(x, h, A, 1.0, 1.0),
+            "the volume is taken at i",
+        ),
+        (lambda x, h, A, m, rho: np.gradient(A, x), "np.gradient"),
+    ],
+)
+def test_more_gradient_slips_are_named(wrong, hint):
+    with pytest.raises(CheckFailed, match=hint) as info:
+        checks.check_difference_gradient(wrong)
+    assert str(info.value).count("\n") == 0
