@@ -194,3 +194,14 @@ def test_density_zoom_fits_a_small_box():  # notebook 04, n = 10: the zoom is th
     explorer.set(n=100)
     assert explorer.figure.axes[1].get_xlim() == (0.0, 12.0)
     assert "1 - edge/interior" in explorer.status.value
+
+
+def test_interpolation_player_leaves_the_explorer_as_it_was():  # notebook 09
+    explorer = widgets.interpolation_explorer(n=50, eta=1.2, form="difference")
+    before = explorer.render()
+    status = explorer.status.value
+    player = widgets.precomputed_sweep(explorer, "form", ["plain", "linear"])
+    assert "precomputed sweep of form over plain, linear" in repr(player)
+    assert explorer.render() == before and explorer.status.value == status
+    suptitle = explorer.figure._suptitle  # the frame title is gone from the live figure
+    assert suptitle is None or suptitle.figure is None
