@@ -232,6 +232,12 @@ def _int_slider(name: str, value: int, low: int, high: int) -> widgets.IntSlider
     )
 
 
+def _choice_slider(name: str, options: Sequence[Any], value: Any) -> widgets.SelectionSlider:
+    return widgets.SelectionSlider(
+        options=options, value=value, description=name, continuous_update=False, style=_SLIDER_STYLE
+    )
+
+
 def _float_slider(
     name: str, value: float, low: float, high: float, step: float
 ) -> widgets.FloatSlider:
@@ -458,13 +464,7 @@ def density_explorer(
     if n not in DENSITY_N_OPTIONS:
         raise ValueError(f"n must be one of {DENSITY_N_OPTIONS}, got {n!r}")
     controls: dict[str, widgets.ValueWidget] = {
-        "n": widgets.SelectionSlider(
-            options=DENSITY_N_OPTIONS,
-            value=n,
-            description="n",
-            continuous_update=False,
-            style=_SLIDER_STYLE,
-        ),
+        "n": _choice_slider("n", DENSITY_N_OPTIONS, n),
         "eta": _float_slider("eta", eta, 0.5, 3.0, 0.05),
     }
     if treatment is not None:
@@ -665,13 +665,7 @@ def interpolation_explorer(
     if form not in GRADIENT_FORMS:
         raise ValueError(f"form must be one of {GRADIENT_FORMS}, got {form!r}")
     controls: dict[str, widgets.ValueWidget] = {
-        "n": widgets.SelectionSlider(
-            options=INTERPOLATION_N_OPTIONS,
-            value=n,
-            description="n",
-            continuous_update=False,
-            style=_SLIDER_STYLE,
-        ),
+        "n": _choice_slider("n", INTERPOLATION_N_OPTIONS, n),
         "eta": _float_slider("eta", eta, 0.8, 3.0, 0.05),
         "field": widgets.Dropdown(
             options=tuple(FIELDS), value=field, description="field", style=_SLIDER_STYLE
@@ -1015,9 +1009,7 @@ def shock_tube_explorer(
     if dissipation not in runs:
         raise ValueError(f"dissipation must be one of {labels}, got {dissipation!r}")
     controls: dict[str, widgets.ValueWidget] = {
-        "t": widgets.SelectionSlider(
-            options=times, value=t, description="t", continuous_update=False, style=_SLIDER_STYLE
-        ),
+        "t": _choice_slider("t", times, t),
         "dissipation": widgets.Dropdown(
             options=labels, value=dissipation, description="dissipation", style=_SLIDER_STYLE
         ),
