@@ -285,3 +285,19 @@ def test_more_gradient_slips_are_named(wrong, hint):
     with pytest.raises(CheckFailed, match=hint) as info:
         checks.check_difference_gradient(wrong)
     assert str(info.value).count("\n") == 0
+
+
+def test_the_order_study_refuses_the_library_gradient():
+    """Found in the final student pass: sph.gradient inside my_order passed."""
+
+    def my_order(sizes, eta):
+        errors = []
+        for n in sizes:
+            x = sph.uniform_positions(int(n))
+            g = sph.gradient(x, eta / n, np.sin(2 * np.pi * x), np.full(n, 1 / n), np.ones(n))
+            inside = (x > 2 * eta / n) & (x < 1 - 2 * eta / n)
+            errors.append(np.abs(g - 2 * np.pi * np.cos(2 * np.pi * x))[inside].max())
+        return -np.polyfit(np.log(sizes), np.log(errors), 1)[0]
+
+    with pytest.raises(CheckFailed, match=r"my_order uses sph\.gradient.*your own my_gradient"):
+        checks.check_gradient_order(my_order)

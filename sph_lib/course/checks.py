@@ -1794,8 +1794,9 @@ def check_matched_eta(my_matched_eta: Callable[[str, float], Any]) -> None:
         s4, sk = M4.normalisation(1), kernel.normalisation(1)
         ratio = kernel_width(M4) / kernel_width(kernel)
         slips = {
-            "that is the ratio of the supports, eta R_M4 / R: match the widths (standard "
-            "deviations), not the supports": eta * M4.support / kernel.support,
+            "that is the ratio of the supports, eta R_M4 / R (for the B-splines also the ratio "
+            "of the variances): match the widths, the standard deviations, the square root of "
+            "the second moment": eta * M4.support / kernel.support,
             "the normalisation is counted twice: kernel(q, 1.0) already holds sigma / h, so do "
             "not multiply by normalisation(1) again": eta * ratio * math.sqrt(s4 / sk),
             "the normalisation sigma_1 is missing from the second moment": eta
@@ -2464,6 +2465,12 @@ def check_gradient_order(my_order: Callable[[Any, float], Any]) -> None:
         is a common one (the slope's sign, the wall particles included, volumes from a density
         sum, only the two ends fitted, an array returned).
     """
+    _refuse_shortcuts(
+        my_order,
+        _DENSITY_SUMS,
+        "compute each gradient with your own my_gradient (the difference-form sum)",
+        ("sph.uniform_positions", "sph.M4 (its shape_derivative)", "sph.cubic_spline"),
+    )
     cases = [
         (np.array([40, 80, 160, 320]), 1.0),
         (np.array([40, 80, 160, 320]), 1.2),
