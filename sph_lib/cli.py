@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import errno
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
@@ -137,9 +137,44 @@ def _bytes_needed(n: int, etas: int) -> int:
     return int(BASE_BYTES) + n * (BYTES_PER_PARTICLE + BYTES_PER_PARTICLE_AND_ETA * etas)
 
 
-def _fail(message: str) -> int:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
+def _fail(message: str, prog: str = PROG) -> int:
+    print(f"{prog}: error: {message}", file=sys.stderr)
     return 2
+
+
+def _write_outputs(
+    out: Path, writers: Sequence[tuple[Path, Callable[[Path], object]]], prog: str = PROG
+) -> int | None:
+    """Make ``out`` and write each target with its writer; a fault is one line and status 2.
+
+    Shared by the command lines (``sph-density``, ``sph-shock-tube``): a folder that cannot be
+    made or written, a target that is a folder, a full disk. None when every file was written.
+    """
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        return _fail(f"--out {str(out)!r}: {_why(error)}", prog)
+    for target, _ in writers:
+        if target.is_dir():
+            return _fail(f"cannot write {target}: it is a folder", prog)
+    try:
+        for target, write in writers:
+            write(target)
+    except OSError as error:
+        name = error.filename if isinstance(error.filename, str) else None
+        where = f" {name}" if name else f" in {out}"
+        return _fail(f"cannot write{where}: {_why(error)}", prog)
+    except (ValueError, MemoryError) as error:
+        return _fail(f"cannot write in {out}: {error}", prog)
+    return None
+
+
+def _quietly_interrupted(run: Callable[[], int]) -> int:
+    """``run()``, with Ctrl-C ending quietly with status 130 (no traceback)."""
+    try:
+        return run()
+    except KeyboardInterrupt:
+        return 130
 
 
 def _why(error: OSError) -> str:
@@ -162,10 +197,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         0 when the files were written, 2 on an error, 130 when interrupted.
     """
-    try:
-        return _run(argv)
-    except KeyboardInterrupt:
-        return 130
+    return _quietly_interrupted(lambda: _run(argv))
 
 
 def _run(argv: Sequence[str] | None) -> int:
@@ -180,28 +212,20 @@ def _run(argv: Sequence[str] | None) -> int:
         return _fail(str(error))
     stem = args.out / f"sph_density_n{args.n}"
     table, picture = stem.with_suffix(".txt"), stem.with_suffix(".png")
-    try:
-        args.out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        return _fail(f"--out {str(args.out)!r}: {_why(error)}")
-    for target in (table, picture):
-        if target.is_dir():
-            return _fail(f"cannot write {target}: it is a folder")
 
-    from matplotlib.figure import Figure
+    def draw(path: Path) -> None:
+        from matplotlib.figure import Figure
 
-    try:
-        write_results(table, sweep)
         figure = Figure(figsize=(8, 5), layout="constrained")
         plot_density_sweep(sweep, figure.add_subplot())
-        with atomic_write(picture, "wb") as handle:
+        with atomic_write(path, "wb") as handle:
             figure.savefig(handle, format="png", dpi=120)
-    except OSError as error:
-        name = error.filename if isinstance(error.filename, str) else None
-        where = f" {name}" if name else f" in {args.out}"
-        return _fail(f"cannot write{where}: {_why(error)}")
-    except (ValueError, MemoryError) as error:
-        return _fail(f"cannot write in {args.out}: {error}")
+
+    failed = _write_outputs(
+        args.out, [(table, lambda path: write_results(path, sweep)), (picture, draw)]
+    )
+    if failed is not None:
+        return failed
 
     print("\n".join(_summary(sweep)))
     print(f"wrote {table}")

@@ -8,13 +8,13 @@ against exact), both atomically, and prints the L1 errors over -0.4 < x < 0.4.
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
 
+from .cli import _fail, _quietly_interrupted, _write_outputs
 from .hydro import ShockTubeRun, l1_errors, run_shock_tube
 from .io import atomic_write
 from .plotting import plot_shock_tube
@@ -102,7 +102,10 @@ def write_shock_tube(path: str | Path, run: ShockTubeRun) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status (0 on success, 2 on bad input).
+    """Run the command line; return the exit status (0 on success, 2 on bad input or a fault).
+
+    Every error (bad arguments, a folder that cannot be written, a target that is a folder, a
+    full disk) is one line on stderr and exit status 2; Ctrl-C ends quietly with 130.
 
     Parameters
     ----------
@@ -112,30 +115,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 when the files were written, 2 on bad input.
+        0 when the files were written, 2 on an error, 130 when interrupted.
     """
+    return _quietly_interrupted(lambda: _run(argv))
+
+
+def _run(argv: Sequence[str] | None) -> int:
     args = build_parser().parse_args(argv)
     try:
         run = run_shock_tube(SOD_LEFT, SOD_RIGHT, n_left=args.n_left, t_end=args.t_end)
     except ValueError as error:
-        print(f"{PROG}: error: {error}", file=sys.stderr)
-        return 2
-    try:
-        args.out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        print(f"{PROG}: error: --out {str(args.out)!r}: {error.strerror}", file=sys.stderr)
-        return 2
+        return _fail(str(error), PROG)
     stem = args.out / f"sod_n{args.n_left}"
-    table = write_shock_tube(stem.with_suffix(".txt"), run)
+    table, picture = stem.with_suffix(".txt"), stem.with_suffix(".png")
 
-    from matplotlib.figure import Figure
+    def draw(path: Path) -> None:
+        from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(10, 7), layout="constrained")
-    plot_shock_tube(run, np.asarray(figure.subplots(2, 2, sharex=True)))
-    figure.suptitle(f"Sod shock tube: SPH ({run.x.size} particles) against exact")
-    picture = stem.with_suffix(".png")
-    with atomic_write(picture, "wb") as handle:
-        figure.savefig(handle, format="png", dpi=110)
+        figure = Figure(figsize=(10, 7), layout="constrained")
+        plot_shock_tube(run, np.asarray(figure.subplots(2, 2, sharex=True)))
+        figure.suptitle(f"Sod shock tube: SPH ({run.x.size} particles) against exact")
+        with atomic_write(path, "wb") as handle:
+            figure.savefig(handle, format="png", dpi=110)
+
+    failed = _write_outputs(
+        args.out, [(table, lambda path: write_shock_tube(path, run)), (picture, draw)], PROG
+    )
+    if failed is not None:
+        return failed
 
     errors = l1_errors(run)
     print(

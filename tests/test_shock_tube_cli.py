@@ -93,3 +93,44 @@ def test_python_m_sph_lib_still_runs_the_density_exercise(tmp_path):
     )
     assert result.returncode == 0 and "SPH density" in result.stdout
     assert (tmp_path / "out" / "sph_density_n100.txt").exists()
+
+
+def _in_process(capsys, *args):
+    status = main(list(args))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_a_target_that_is_a_folder_is_one_line(tmp_path, capsys):
+    (tmp_path / "sod_n80.png").mkdir()
+    status, out, err = _in_process(
+        capsys, "--n-left", "80", "--t-end", "0.01", "--out", str(tmp_path)
+    )
+    assert status == 2 and out == ""
+    assert err.count("\n") == 1 and "it is a folder" in err and err.startswith("sph-shock-tube:")
+
+
+def test_a_full_disk_is_one_line_and_leaves_no_half_file(tmp_path, capsys, monkeypatch):
+    import errno
+    import os
+
+    def fsync(fd):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    status, out, err = _in_process(
+        capsys, "--n-left", "80", "--t-end", "0.01", "--out", str(tmp_path)
+    )
+    assert status == 2 and out == ""
+    assert err.count("\n") == 1 and "No space left on device" in err
+    assert list(tmp_path.iterdir()) == []  # neither a half table nor a temporary
+
+
+def test_ctrl_c_is_quiet_with_status_130(tmp_path, capsys, monkeypatch):
+    import sph_lib.shock_tube as shock_tube
+
+    def interrupted(*_args, **_kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(shock_tube, "run_shock_tube", interrupted)
+    assert _in_process(capsys, "--out", str(tmp_path)) == (130, "", "")
