@@ -15,6 +15,14 @@ from sph_lib.course import alt_text, checks, editions, reports, widgets
 
 ROOT = Path(__file__).resolve().parents[1]
 
+
+
+def _defined_in(obj, module):
+    """Whether obj is defined in module or, for a package (the checks), in one of its modules."""
+    home = obj.__module__
+    return home == module.__name__ or home.startswith(f"{module.__name__}.")
+
+
 PUBLIC = [
     getattr(sph_lib, name)
     for name in sph_lib.__all__
@@ -30,14 +38,14 @@ PUBLIC += [
     for name in module.__all__
     if inspect.isclass(getattr(module, name))
     and getattr(module, name) not in PUBLIC
-    and getattr(module, name).__module__ == module.__name__
+    and _defined_in(getattr(module, name), module)
 ]
 MODULE_FUNCTIONS = [
     getattr(module, name)
     for module in NOTEBOOK_MODULES
     for name in module.__all__
     if inspect.isfunction(getattr(module, name))
-    and getattr(module, name).__module__ == module.__name__
+    and _defined_in(getattr(module, name), module)
 ]
 
 PUBLIC_FUNCTIONS = [

@@ -1,0 +1,148 @@
+"""The checks of lesson 04 (the density sum)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ...density import density
+from ...kernels import M4
+from ...particles import (
+    smoothing_length,
+    uniform_positions,
+)
+from .engine import (
+    _DENSITY_SUMS,
+    CheckFailed,
+    _as_float_array,
+    _call,
+    _compare,
+    _distinct,
+    _order_slip,
+    _passed,
+    _random_positions,
+    _refuse_shortcuts,
+    _worst,
+)
+
+__all__ = ["check_density", "check_density_field"]
+
+
+def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
+    """Check ``my_density(x, h, m)``: equation (1) at every particle, in the order of x.
+
+    Tolerance 1e-9 relative. The library's density sums (``sph.density`` and the like) are
+    refused; the kernel and the neighbour search of lessons 02 and 03 are allowed.
+
+    Parameters
+    ----------
+    my_density : callable
+        The student's density function.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the worst particle where it differs from the library by more than 1e-9, and the
+        slip when it is a common one (j = i left out, sorted order, m_i for m_j, no masses, the
+        2D or 3D prefactor).
+    """
+    _refuse_shortcuts(
+        my_density,
+        _DENSITY_SUMS,
+        "write the sum over j yourself",
+        ("sph.cubic_spline", "sph.M4", "sph.find_neighbours", "sph.smoothing_length"),
+    )
+    rng = np.random.default_rng(11)
+    lattice = uniform_positions(50)
+    cases = [(lattice, smoothing_length(lattice, 1.2), np.ones(50))]
+    for _ in range(8):
+        x = _random_positions(rng, int(rng.integers(2, 70)))
+        cases.append(
+            (x, smoothing_length(x, float(rng.uniform(0.8, 3))), rng.uniform(0.1, 2, x.size))
+        )
+    for x, h, m in cases:
+        call = f"{my_density.__name__}(<{x.size} positions>, {h:.6g}, <{x.size} masses>)"
+        result = _call(my_density, x.copy(), h, m.copy(), shown=call[call.index("(") + 1 : -1])
+        got = _as_float_array(my_density, result, call, shape=x.shape)
+        expected = density(x, h, m)
+        worst = _worst(got, expected, rtol=1e-9, atol=0.0)
+        if worst is not None:
+            i, count, precision = worst
+            unit = density(x, h)
+            slips = {
+                "the j = i term is missing (a particle is its own neighbour)": expected
+                - m * float(M4(0.0, h)),
+                "the masses are missing: rho_i = sum_j m_j W_ij": unit,
+                "that is m_i sum_j W_ij: the mass in the sum is m_j, the neighbour's": m * unit,
+                "that is the 3D prefactor 1/(pi h^3); in 1D W = 2/(3h) w(q)": expected
+                * 3
+                / (2 * math.pi * h**2),
+                "that is the 2D prefactor 10/(7 pi h^2); in 1D W = 2/(3h) w(q)": expected
+                * 15
+                / (7 * math.pi * h),
+            }
+            hint = _order_slip(got, expected, x, 1e-9)
+            hint = f": {hint}" if hint else ""
+            for why, value in slips.items():
+                if not hint and np.allclose(got, value, rtol=1e-9, atol=0.0):
+                    if not np.allclose(value, expected, rtol=1e-9, atol=0.0):
+                        hint = f": {why}"
+            shown, wanted = _distinct(float(got[i]), float(expected[i]))
+            raise CheckFailed(
+                f"{call}: rho[{i}] is {shown}; expected {wanted}, off by "
+                f"{got[i] - expected[i]:+.3g} (the largest difference; {count} of {x.size} are "
+                f"outside 1e-9 relative){hint or precision}"
+            )
+    _passed(f"your density matches equation (1) on {len(cases)} particle sets with unequal masses.")
+
+
+def check_density_field(my_density_field: Callable[[Any, float, Any], Any]) -> None:
+    """Check ``my_density_field(x, h, at)``: equation (1) at arbitrary points ``at``.
+
+    The points include some that coincide with particles (there W(0) counts). Tolerance 1e-9
+    relative. The library's density sums are refused; the kernel is allowed.
+
+    Parameters
+    ----------
+    my_density_field : callable
+        The student's function of positions, h and evaluation points.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the worst point where it differs from the library by more than 1e-9.
+    """
+    _refuse_shortcuts(
+        my_density_field,
+        _DENSITY_SUMS,
+        "write the sum over the particles yourself",
+        ("sph.cubic_spline", "sph.M4", "sph.find_neighbours", "sph.smoothing_length"),
+    )
+    rng = np.random.default_rng(13)
+    for _ in range(6):
+        x = _random_positions(rng, int(rng.integers(2, 60)))
+        h = smoothing_length(x, float(rng.uniform(0.8, 3)))
+        at = np.sort(rng.uniform(-0.1, 1.1, 40))
+        at[rng.choice(40, size=min(4, x.size), replace=False)] = x[: min(4, x.size)]
+        at = np.sort(at)
+        call = f"{my_density_field.__name__}(<{x.size} positions>, {h:.6g}, <{at.size} points>)"
+        result = _call(
+            my_density_field, x.copy(), h, at.copy(), shown=call[call.index("(") + 1 : -1]
+        )
+        got = _as_float_array(my_density_field, result, call, shape=at.shape)
+        expected = density(x, h, at=at)
+        on_particle = np.isin(at, x)
+        dropped = expected - on_particle * float(M4(0.0, h))
+        if not np.allclose(got, expected, rtol=1e-9, atol=1e-12) and np.allclose(
+            got, dropped, rtol=1e-9, atol=1e-12
+        ):
+            k = int(np.flatnonzero(on_particle)[0])
+            raise CheckFailed(
+                f"{call}: at x = {at[k]:.6g}, where a particle sits, the particle itself is left "
+                "out: a particle on the evaluation point counts too (r = 0, W(0))"
+            )
+        _compare(call, got, expected, at, "x")
+    _passed("your density field matches equation (1) at 240 points, inside and outside (0, 1).")
