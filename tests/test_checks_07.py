@@ -44,20 +44,54 @@ def drho_dh(r, h, sign=1.0, prefactor=True, chain=True, self_term=True):
 
 
 def adaptive_h(
-    x, i, eta, sign=1.0, self_term=True, iterate=True, start_eta_over_n=False, clamp=True, steps=100
+    x,
+    i,
+    eta,
+    sign=1.0,
+    self_term=True,
+    iterate=True,
+    start_eta_over_n=False,
+    clamp=(0.8, 1.2),
+    guard=True,
+    steps=100,
 ):
-    """07's exercise 3 done right, or with a slip: (h_i, Newton-Raphson steps made)."""
+    """07's exercise 3 done right, or with a slip: (h_i, Newton-Raphson steps made).
+
+    ``clamp`` is the (lower, upper) limit of a step in units of h (None for either: no limit);
+    ``guard=False`` divides by f' even where it is 0.
+    """
     r = x - x[i] if self_term else np.delete(x, i) - x[i]
     h = eta / x.size if start_eta_over_n else sph.smoothing_length(x, eta)
+    low, high = clamp or (None, None)
     for step in range(1, steps + 1 if iterate else 1):
         rho = np.sum(sph.cubic_spline(r, h))
-        slope = sign * drho_dh(r, h) + eta / h**2
-        new = h - (rho - eta / h) / slope
-        new = np.clip(new, 0.8 * h, 1.2 * h) if clamp else new
+        f, slope = rho - eta / h, sign * drho_dh(r, h) + eta / h**2
+        if guard and slope == 0:
+            new = 0.8 * h if f > 0 else 1.2 * h
+        else:
+            new = h - f / slope
+        new = new if low is None else max(new, low * h)
+        new = new if high is None else min(new, high * h)
         if abs(new - h) < 1e-10 * h:
             return float(new), step
         h = new
     return float(h), 0
+
+
+def adaptive_h_python_floats(x, i, eta, guard=True):
+    """07's exercise 3 in plain Python floats and loops, the guard written as a test of f'."""
+    h = float(sph.smoothing_length(x, eta))
+    count = 0
+    while True:
+        count += 1
+        rho = sum(float(sph.cubic_spline(float(xj - x[i]), h)) for xj in x)
+        f = rho - eta / h
+        fprime = float(drho_dh(x - x[i], h)) + eta / h**2
+        step = (0.8 * h if f > 0 else 1.2 * h) if guard and fprime == 0.0 else h - f / fprime
+        step = min(max(step, 0.8 * h), 1.2 * h)
+        if abs(step - h) < 1e-10 * h or count == 100:
+            return step, count
+        h = step
 
 
 def adaptive_h_array_start(x, i, eta):
@@ -90,8 +124,8 @@ def test_right_answers_pass(capsys):
     checks.check_drho_dh(drho_dh)
     checks.check_adaptive_h(adaptive_h)
     checks.check_adaptive_h(lambda x, i, eta: np.array(adaptive_h(x, i, eta)))
-    checks.check_adaptive_h(lambda x, i, eta: adaptive_h(x, i, eta, clamp=False))  # by design
     checks.check_adaptive_h(lambda x, i, eta: list(adaptive_h(x, i, eta)))
+    checks.check_adaptive_h(adaptive_h_python_floats)
     out = capsys.readouterr().out.splitlines()
     assert len(out) == 8 and all(line.startswith("Correct: ") for line in out)
 
@@ -216,6 +250,26 @@ def test_drho_dh_names_the_slip(answer, message):
         (
             lambda x, i, eta: (1.1 * adaptive_h(x, i, eta)[0], 5),
             r"there rho h / eta = 1\.\d+, not 1",
+        ),
+        (
+            lambda x, i, eta: adaptive_h(x, i, eta, guard=False),
+            r"raised FloatingPointError: .*: f' = 0 at the first step here \(no Newton step "
+            r"exists\): take the largest allowed step instead, to 0\.8h if f > 0",
+        ),
+        (
+            lambda x, i, eta: adaptive_h_python_floats(x, i, eta, guard=False),
+            r"raised ZeroDivisionError: float division by zero: f' = 0 at the first step here",
+        ),
+        (
+            lambda x, i, eta: adaptive_h(x, i, eta, clamp=None),
+            r"\(<9 positions>, 4, 1\) raised ValueError: h must be .*: a Newton step without "
+            r"the clamp takes h below 0 here: clamp each step to \[0\.8h, 1\.2h\]",
+        ),
+        (
+            lambda x, i, eta: adaptive_h(x, i, eta, clamp=(0.8, None)),
+            r"\(<41 positions>, 40, 1\.2\) found h_i = 0\.2588\d+ in 9 steps where "
+            r"Newton-Raphson needs 18: that is the count of the whole Newton step; clamp each "
+            r"step to \[0\.8h, 1\.2h\]",
         ),
         (lambda x, i, eta: 0.03, r"must return two numbers, h_i > 0 and the steps made"),
         (lambda x, i, eta: (-0.03, 4), r"h_i must be > 0"),

@@ -16,7 +16,6 @@ from sph_lib.course import alt_text, checks, editions, reports, widgets
 ROOT = Path(__file__).resolve().parents[1]
 
 
-
 def _defined_in(obj, module):
     """Whether obj is defined in module or, for a package (the checks), in one of its modules."""
     home = obj.__module__
@@ -30,7 +29,17 @@ PUBLIC = [
 ]
 # the modules the notebooks, the reports and the command line use, beside the top-level names
 NOTEBOOK_MODULES = [
-    widgets, checks, editions, reports, alt_text, adaptive, cli, io, hydro, riemann, shock_tube
+    widgets,
+    checks,
+    editions,
+    reports,
+    alt_text,
+    adaptive,
+    cli,
+    io,
+    hydro,
+    riemann,
+    shock_tube,
 ]
 PUBLIC += [
     getattr(module, name)
@@ -44,8 +53,7 @@ MODULE_FUNCTIONS = [
     getattr(module, name)
     for module in NOTEBOOK_MODULES
     for name in module.__all__
-    if inspect.isfunction(getattr(module, name))
-    and _defined_in(getattr(module, name), module)
+    if inspect.isfunction(getattr(module, name)) and _defined_in(getattr(module, name), module)
 ]
 
 PUBLIC_FUNCTIONS = [

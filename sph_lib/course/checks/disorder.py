@@ -218,12 +218,16 @@ def _newton_one(
     start: float | None = None,
     update: str = "newton",
     max_steps: int = 100,
+    clamp: bool = True,
 ) -> tuple[float, int]:
     """The loop of 07's exercise 3, or one with a slip: h_i and the steps made.
 
     ``update`` is "newton" (the exercise), "flipped" (d rho/dh with the wrong sign) or
     "fixed" (the fixed-point update h <- eta / rho, no f'); ``self_term=False`` leaves j = i
-    out; ``start`` another first h; ``max_steps`` stops early (1: one Newton step only).
+    out; ``start`` another first h; ``max_steps`` stops early (1: one Newton step only);
+    ``clamp=False`` takes the whole Newton step. Where f' = 0 the step is the largest allowed
+    one, towards the root (to 0.8 h if f > 0, to 1.2 h if f < 0); without the clamp a step
+    that leaves h > 0 ends the loop, with h as it is.
     """
     sigma = M4.normalisation(1)
     r = np.abs((np.delete(x, i) if not self_term else x) - x[i])
@@ -232,15 +236,33 @@ def _newton_one(
         q = r / h
         rho = sigma / h * float(np.sum(M4.shape(q)))
         drho = -sigma / h**2 * float(np.sum(M4.shape(q) + q * M4.shape_derivative(q)))
+        slope = (-drho if update == "flipped" else drho) + eta / h**2
         if update == "fixed":
             guess = eta / rho
+        elif slope == 0:
+            guess = 0.8 * h if rho > eta / h else 1.2 * h
         else:
-            guess = h - (rho - eta / h) / ((-drho if update == "flipped" else drho) + eta / h**2)
-        new = min(max(guess, 0.8 * h), 1.2 * h)
+            guess = h - (rho - eta / h) / slope
+        new = min(max(guess, 0.8 * h), 1.2 * h) if clamp else guess
+        if not new > 0:
+            return new, step
         if abs(new - h) < 1e-10 * h:
             return new, step
         h = new
     return h, max_steps
+
+
+def _flat_slope_case() -> tuple[np.ndarray, int, float]:
+    """Positions, particle and eta where f' = d rho/dh + eta/h^2 is exactly 0 at the start.
+
+    Nine particles on a dyadic grid, mean nearest-neighbour distance 1/16, eta = 1, so the
+    first h is 1/16. Particle 4, at 0.5, has two neighbours at h/2 and none other within 2h:
+    sum_j [w + q w'] = 1 + 2 (1/4) = 3/2 and d rho/dh = -(2/(3h^2)) 3/2 = -eta/h^2, with every
+    number exact in floating point, whatever the order of the operations. f > 0 there, so
+    the first step is to 0.8h; the root is h = 1/32.
+    """
+    x = np.array([10, 15, 20, 30, 32, 34, 44, 49, 54]) / 64  # gaps 5/64 and 1/32
+    return x, 4, 1.0
 
 
 def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
@@ -250,11 +272,13 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
     stop when a step changes h by less than 1e-10 h. h_i (one float, not an array of shape
     (1,)) must agree to 1e-8 relative with :func:`~sph_lib.adaptive.adaptive_smoothing_lengths`
     converged to 1e-12, and the number of steps (the last, small one included) with the same
-    loop's to within one, by design: counting the last step or not both pass, and so does a
-    loop without the clamp (on these particle sets an unclamped loop finds the same h_i in
-    the same number of steps, within one; tests/test_checks_07.py runs it). The library's
-    adaptive solver is refused; sph.smoothing_length, the kernel and the student's own
-    my_drho_dh are allowed.
+    loop's to within one: counting the last step or not both pass. Two of the seven cases are
+    there for the safeguards: a particle alone, far from a cluster (its h must grow about 18
+    times: clamped, 20 steps; unclamped, 9), and one where f' = 0 exactly at the first step
+    (:func:`_flat_slope_case`; that case runs with numpy's division by zero raising, so a
+    loop that divides by f' = 0 is told to take the largest allowed step instead). The
+    library's adaptive solver is refused; sph.smoothing_length, the kernel and the student's
+    own my_drho_dh are allowed.
 
     Parameters
     ----------
@@ -266,7 +290,7 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
     CheckFailed
         At the first case that is off, naming the slip when it is a common one (no iteration,
         a single Newton step, the fixed-point update without f', the self term left out, the
-        sign of d rho/dh in f', a miscounted loop).
+        sign of d rho/dh in f', no clamp, no f' = 0 guard, a miscounted loop).
     """
     _refuse_shortcuts(
         my_adaptive_h,
@@ -280,15 +304,34 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
         (jittered_positions(100, 0.3, seed=4), 0, 1.2),
         (jittered_positions(60, 0.2, seed=5), 31, 2.0),
         (jittered_positions(80, 0.45, seed=6), 7, 1.5),
+        (np.append(0.4 * jittered_positions(40, 0.3, seed=8), 0.7), 40, 1.2),  # alone at 0.7
+        _flat_slope_case(),
     ]
+    flat = len(cases) - 1
+    guard = (
+        "f' = 0 at the first step here (no Newton step exists): take the largest allowed step "
+        "instead, to 0.8h if f > 0 and to 1.2h if f < 0, rather than dividing by f'"
+    )
     sigma = M4.normalisation(1)
     answers = []
-    for x, i, eta in cases:
+    for k, (x, i, eta) in enumerate(cases):
         call = f"{my_adaptive_h.__name__}(<{x.size} positions>, {i}, {eta:g})"
-        got = _call(my_adaptive_h, x.copy(), i, eta, shown=f"<{x.size} positions>, {i}, {eta:g}")
+        shown = f"<{x.size} positions>, {i}, {eta:g}"
+        unclamped = ""
+        if not _newton_one(x, i, eta, clamp=False)[0] > 0:
+            unclamped = (
+                "a Newton step without the clamp takes h below 0 here: clamp each step to "
+                "[0.8h, 1.2h], as the exercise says"
+            )
+        slips = {Exception: unclamped} if unclamped else {}
+        if k == flat:
+            slips |= {ZeroDivisionError: guard, FloatingPointError: guard}
+        with np.errstate(**({"divide": "raise", "invalid": "raise"} if k == flat else {})):
+            got = _call(my_adaptive_h, x.copy(), i, eta, shown=shown, slips=slips)
         h, steps = _numbers(got, 2, call, "two numbers, h_i > 0 and the steps made")
         if not h > 0:
-            raise CheckFailed(f"{call} returned h_i = {h:.10g}; h_i must be > 0")
+            hint = f" ({unclamped})" if unclamped else ""
+            raise CheckFailed(f"{call} returned h_i = {h:.10g}; h_i must be > 0{hint}")
         answers.append((call, h, steps))
     expected_h = [
         float(adaptive_smoothing_lengths(x, 1.0, eta, tolerance=1e-12).h[i]) for x, i, eta in cases
@@ -313,6 +356,16 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
             if all(abs(a[2] - _newton_one(*c, start=c[2] / c[0].size)[1]) <= 1 for c, a in right):
                 slip = "that is the count from h = eta/n; start from the exercise's h, eta times "
                 slip += "the mean nearest-neighbour distance"
+            elif all(
+                abs(a[2] - u[1]) <= 1
+                for c, a in right
+                for u in [_newton_one(*c, clamp=False)]
+                if u[0] > 0  # where the whole step leaves h > 0
+            ):
+                slip = (
+                    "that is the count of the whole Newton step; clamp each step to "
+                    "[0.8h, 1.2h], as the exercise says (np.clip(h - f/f', 0.8*h, 1.2*h))"
+                )
             elif explains(update="flipped"):
                 slip = "f' = d rho/dh + eta/h^2 is off (check the sign of d rho/dh)"
             elif explains(update="fixed"):

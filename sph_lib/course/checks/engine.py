@@ -195,12 +195,18 @@ def _refuse_shortcuts(
             )
 
 
-def _call(function: Callable[..., Any], *args: Any, shown: str | None = None) -> Any:
+def _call(
+    function: Callable[..., Any],
+    *args: Any,
+    shown: str | None = None,
+    slips: dict[type[BaseException], str] | None = None,
+) -> Any:
     """Call the student's function; turn any error into one sentence.
 
     A ``NotImplementedError`` (the stub of the student edition) stays one, with the same
     type (the student edition's test and nbgrader look for ``NotImplementedError``) and a
-    short message naming the function; IPython shows it as that one line.
+    short message naming the function; IPython shows it as that one line. ``slips`` maps an
+    error type to the slip it means on this input; the sentence then names it.
     """
     name = getattr(function, "__name__", "your function")
     try:
@@ -220,6 +226,9 @@ def _call(function: Callable[..., Any], *args: Any, shown: str | None = None) ->
                 ": a number that should be one float is an array of shape (1,) (from an input "
                 "given as an array, or a sum kept as an array): use float(value) or value[0]"
             )
+        for kind, slip in (slips or {}).items():
+            if isinstance(error, kind):
+                hint = f": {slip}"
         raise CheckFailed(f"{name}({shown}) raised {type(error).__name__}: {error}{hint}") from None
 
 
