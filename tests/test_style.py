@@ -29,17 +29,7 @@ PUBLIC = [
 ]
 # the modules the notebooks, the reports and the command line use, beside the top-level names
 NOTEBOOK_MODULES = [
-    widgets,
-    checks,
-    editions,
-    reports,
-    alt_text,
-    adaptive,
-    cli,
-    io,
-    hydro,
-    riemann,
-    shock_tube,
+    widgets, checks, editions, reports, alt_text, adaptive, cli, io, hydro, riemann, shock_tube
 ]
 PUBLIC += [
     getattr(module, name)
