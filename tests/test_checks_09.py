@@ -212,6 +212,10 @@ def sorted_only(x, h, A, m, rho):
     ("wrong", "hint"),
     [
         (lambda x, h, A, m, rho: pair_matrices(x, h)[0] @ A, "you summed A_j W_ij"),
+        (
+            lambda x, h, A, m, rho: pair_matrices(x, h)[0] @ (m * A) / rho,
+            r"you divided by rho_i: the volume is m_j / rho_j, the neighbour's density$",
+        ),
         (lambda x, h, A, m, rho: A * (pair_matrices(x, h)[0] @ (m / rho)), "A_i stands in"),
         (
             lambda x, h, A, m, rho: sph_periodic(x, h, A, m, rho),

@@ -152,6 +152,54 @@ def test_star_pressure_slips():
         checks.check_star_pressure(single_step)
 
 
+def newton_without_floor(left, right, gamma, kernel=my_pressure_function):
+    """The lesson's Newton loop with p let go to 0 or below (no max(..., 1e-3 p))."""
+
+    def f(q):
+        return (
+            kernel(q, left[0], left[2], gamma)
+            + kernel(q, right[0], right[2], gamma)
+            + (right[1] - left[1])
+        )
+
+    p = 0.5 * (left[2] + right[2])
+    for _ in range(200):
+        new = p - f(p) / ((f(p + 1e-7 * p) - f(p)) / (1e-7 * p))
+        if abs(new - p) < 1e-12 * abs(p):
+            return new
+        p = new
+    return p
+
+
+def numpy_pressure_function(p, rho_k, p_k, gamma):
+    """Exercise 1 in numpy: a negative p gives NaN (numpy's power), not a complex number."""
+    p = np.float64(p)
+    if p > p_k:
+        a_k, b_k = 2 / ((gamma + 1) * rho_k), (gamma - 1) / (gamma + 1) * p_k
+        return (p - p_k) * np.sqrt(a_k / (p + b_k))
+    return 2 * np.sqrt(gamma * p_k / rho_k) / (gamma - 1) * ((p / p_k) ** (0.2 / 1.4) - 1)
+
+
+@pytest.mark.parametrize(
+    ("kernel", "shown"),
+    [
+        (my_pressure_function, r"raised TypeError: .*"),  # Python: (-p) ** 0.14 is complex
+        (numpy_pressure_function, r"returned nan; expected p\* = 0\.00189387\d*"),
+    ],
+)
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_star_pressure_let_go_negative_is_told_to_keep_p_positive(kernel, shown):
+    with pytest.raises(
+        CheckFailed,
+        match=shown + r": a Newton step takes p below 0 in Toro's "
+        r"test 2 \(p\* = 0\.0019 is small\): keep p > 0",
+    ) as info:
+        checks.check_star_pressure(
+            lambda left, right, g: newton_without_floor(left, right, g, kernel)
+        )
+    assert "\n" not in str(info.value)
+
+
 def acceleration(i, x, rho, p, omega, h, m, slip=""):
     r = x[i] - x
     power = 1 if slip == "1/h" else 2

@@ -144,8 +144,9 @@ def check_interpolant(my_interpolate: Callable[..., Any]) -> None:
     ------
     CheckFailed
         Naming the first particle where it differs by more than 1e-9 relative, and the slip if
-        the whole result is a common one (the volume m_j / rho_j left out or taken at i, A_i in
-        place of A_j, the j = i term missing, periodic images added, x assumed sorted).
+        the whole result is a common one (the volume m_j / rho_j left out or taken at i, the
+        sum divided by rho_i, A_i in place of A_j, the j = i term missing, periodic images
+        added, x assumed sorted).
     """
     _refuse_shortcuts(
         my_interpolate,
@@ -164,6 +165,10 @@ def check_interpolant(my_interpolate: Callable[..., Any]) -> None:
             "the volume m_j / rho_j is missing (you summed m_j A_j W_ij)": density(x, h, m * A),
             "the volume m_j / rho_j is missing (you summed A_j W_ij)": density(x, h, A),
             "the volume is taken at i (m_i / rho_i) instead of at j": (m / rho) * density(x, h, A),
+            "you divided by rho_i: the volume is m_j / rho_j, the neighbour's density": density(
+                x, h, m * A
+            )
+            / rho,
             "A_i stands in the sum where A_j belongs": A * density(x, h, m / rho),
             "the j = i term is missing (a particle is its own neighbour)": expected
             - m / rho * A * float(M4(0.0, h)),

@@ -18,6 +18,7 @@ from .engine import (
     _distinct,
     _number,
     _passed,
+    _plain,
     _refuse_shortcuts,
 )
 
@@ -114,13 +115,21 @@ def _star_pressure(
     *,
     jump: float = 1.0,
     steps: int = 200,
+    floor: bool = True,
 ) -> float:
-    """p* by Newton from the mean pressure, the velocity term times ``jump`` (a slip if not 1)."""
+    """p* by Newton from the mean pressure, the velocity term times ``jump`` (a slip if not 1).
+
+    Each step is kept above 1e-3 p; with ``floor=False`` it is not, and the first step that
+    takes p to 0 or below is returned as it is.
+    """
     p = 0.5 * (left[2] + right[2])
     for _ in range(steps):
         f_l, d_l = pressure_function(p, (left[0], 0.0, left[2]), gamma)
         f_r, d_r = pressure_function(p, (right[0], 0.0, right[2]), gamma)
-        new = max(p - (f_l + f_r + jump * (right[1] - left[1])) / (d_l + d_r), 1e-3 * p)
+        new = p - (f_l + f_r + jump * (right[1] - left[1])) / (d_l + d_r)
+        if not floor and not new > 0:
+            return new
+        new = max(new, 1e-3 * p)
         if abs(new - p) < 1e-14 * p:
             return new
         p = new
@@ -143,7 +152,8 @@ def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
     CheckFailed
         At the first of Toro's five tests where p* is off, naming the slip: one Newton step
         only, the velocity jump written u_L - u_R, the velocity jump left out, the starting
-        guess returned.
+        guess returned, p let go to 0 or below (test 2, where p* = 0.0019: a NaN, a complex
+        number or an error from the rarefaction branch's power of a negative p).
     """
     _refuse_shortcuts(
         my_star_pressure,
@@ -154,11 +164,25 @@ def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
     for k, (left, right) in enumerate(_TORO_TESTS, start=1):
         expected = star_state(left, right, 1.4)[0]
         call = f"{my_star_pressure.__name__}(left, right, 1.4)"
-        got = _number(
-            _call(my_star_pressure, left, right, 1.4, shown="left, right, 1.4"),
-            call,
-            "one number, p*",
+        keep = ""
+        if not _star_pressure(left, right, 1.4, floor=False) > 0:
+            keep = (
+                f"a Newton step takes p below 0 in Toro's test {k} (p* = {expected:.2g} is "
+                "small): keep p > 0, for example p = max(p - f/f', 1e-3 p)"
+            )
+        raw = _call(
+            my_star_pressure,
+            left,
+            right,
+            1.4,
+            shown="left, right, 1.4",
+            slips={Exception: keep} if keep else None,
         )
+        real = isinstance(raw, float | int | np.floating | np.integer)
+        if keep and (isinstance(raw, complex | np.complexfloating) or (real and not raw > 0)):
+            shown = _plain(raw)
+            raise CheckFailed(f"{call} returned {shown}; expected p* = {expected:.8g}: {keep}")
+        got = _number(raw, call, "one number, p*")
         if _close(got, expected, rel_tol=1e-6):
             continue
         slips = {
