@@ -37,6 +37,27 @@ def loop_smoothing_length(x, eta):
     return eta * sum(nearest) / len(nearest)
 
 
+def sorted_smoothing_length(x, eta):
+    """Lesson 01, exercise 2, by sorting a copy first: the nearest neighbour is beside it."""
+    s = np.sort(x)
+    gaps = np.diff(s)
+    nearest = np.minimum(np.append(gaps, np.inf), np.insert(gaps, 0, np.inf))
+    return eta * nearest.mean()
+
+
+def array_order_smoothing_length(x, eta):
+    """The slip of assuming x sorted: x[i - 1] and x[i + 1] taken as the nearest."""
+    n = len(x)
+    nearest = [
+        min(
+            abs(x[i] - x[i - 1]) if i > 0 else math.inf,
+            abs(x[i + 1] - x[i]) if i < n - 1 else math.inf,
+        )
+        for i in range(n)
+    ]
+    return eta * sum(nearest) / n
+
+
 def hand_density(x, h, m):
     """Lesson 04, exercise 1, with the kernel and the search of lessons 02 and 03."""
     rho = np.zeros(len(x))
@@ -77,6 +98,11 @@ RIGHT = {
     checks.check_density: hand_density,
     checks.check_density_field: hand_field,
 }  # lessons 05 and 06: tests/test_checks_05_06.py
+
+
+def test_sorting_first_is_a_right_answer_too(capsys):
+    checks.check_smoothing_length(sorted_smoothing_length)
+    assert capsys.readouterr().out.startswith("Correct: ")
 
 
 @pytest.mark.parametrize("check", list(RIGHT), ids=lambda c: c.__name__)
@@ -483,6 +509,20 @@ def test_positions_in_another_order_or_as_a_column():
     [
         (lambda x, eta: eta / len(x), r"lattice spacing 1/n: compute the mean nearest-neighbour"),
         (
+            lambda x, eta: loop_smoothing_length(x, 1.0),
+            r"\(eta is forgotten: that is the mean nearest-neighbour distance itself; h is eta "
+            r"times it\)$",
+        ),
+        (
+            array_order_smoothing_length,
+            r"\(x is not sorted here, so x\[i - 1\] and x\[i \+ 1\] are not the nearest "
+            r"neighbours: sort a copy first \(np.sort\) or take the min over every j\)$",
+        ),
+        (
+            lambda x, eta: eta * np.mean(np.abs(np.diff(x))),
+            r"x is not sorted here, so x\[i \+ 1\] - x\[i\] is not the gap to a nearest",
+        ),
+        (
             lambda x, eta: eta * np.mean([np.min(np.abs(x - xi)) for xi in x]),
             r"returned 0; .*j = i included: the distance of a particle to itself",
         ),
@@ -517,6 +557,41 @@ def test_kernel_slips_of_the_findings(wrong, message):
     with pytest.raises(CheckFailed, match=message) as info:
         checks.check_kernel(wrong)
     assert "Traceback" not in str(info.value)
+
+
+def line_only_normalisation(shape, support, dim, factor_on_line=2.0, factor_elsewhere=1.0):
+    q = np.linspace(0.0, support, 100_001)
+    measure = {1: factor_on_line, 2: factor_elsewhere * 2 * np.pi * q}
+    measure[3] = factor_elsewhere * 4 * np.pi * q**2
+    return 1.0 / np.trapezoid(shape(q) * measure[dim], q)
+
+
+@pytest.mark.parametrize(
+    ("wrong", "message"),
+    [
+        (
+            lambda w, R, d: line_only_normalisation(w, R, d, factor_on_line=1.0),
+            r"returned 1\.33333\d*; expected sigma_1 = 0\.666666\d*: the factor 2 on the line is "
+            r"missing, the line has q of both signs: integrate 2 w\(q\) dq from 0 to the support$",
+        ),
+        (
+            lambda w, R, d: line_only_normalisation(w, R, d, factor_elsewhere=2.0),
+            r"M4.shape, 2, 2\).*: the factor 2 is the line's alone; "
+            r"in 2D the measure is 2 pi q dq$",
+        ),
+        (
+            lambda w, R, d: (
+                1 / np.trapezoid(w(np.linspace(-R, R, 10_001)), np.linspace(-R, R, 10_001))
+                if d == 1
+                else right_normalisation(w, R, d)
+            ),
+            r"shape\(q\) is for q >= 0 \(not 0 below\): integrate from 0 and double it",
+        ),
+    ],
+)
+def test_normalisation_names_the_factor_2_of_the_line(wrong, message):
+    with pytest.raises(CheckFailed, match=message):
+        checks.check_normalisation(wrong)
 
 
 def test_normalisation_failure_names_the_shape_not_its_repr():
@@ -568,6 +643,24 @@ def test_lattice_count_floats_grammar_and_no_answer_given():
             lambda x, h, m: hand_density(x, h, m) * 3 / (2 * math.pi * h**2),
             r"the 3D prefactor 1/\(pi h\^3\)",
         ),
+        (
+            lambda x, h, m: hand_density(x, 2 * h, m),
+            r": that is the sum with W\(r, 2h\): pass h itself to the kernel, which reaches 2h "
+            r"by its own q = \|r\|/h <= 2$",
+        ),
+        (
+            lambda x, h, m: np.array(
+                [
+                    sum(
+                        m[j] * sph.cubic_spline(xi - x[j], h)
+                        for j in range(len(x))
+                        if abs(xi - x[j]) <= h
+                    )
+                    for xi in x
+                ]
+            ),
+            r": that is the sum over the particles within h only: the kernel reaches 2h",
+        ),
     ],
 )
 def test_density_slips(wrong, message):
@@ -583,6 +676,8 @@ def test_density_field_slips():
         checks.check_density_field(skips_the_particle_on_the_point)
     with pytest.raises(CheckFailed, match=r"shape \(40, 1\); expected shape \(40,\)"):
         checks.check_density_field(lambda x, h, at: hand_field(x, h, at)[:, None])
+    with pytest.raises(CheckFailed, match=r"off at 40 points: that is the sum with W\(r, 2h\)"):
+        checks.check_density_field(lambda x, h, at: hand_field(x, 2 * h, at))
 
 
 def test_matched_eta_needs_the_widths_of_any_kernel():

@@ -1,6 +1,7 @@
 """Checks of lessons 05 and 06: right answers pass, the common slips are named."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -91,8 +92,17 @@ def test_a_stub_raises_not_implemented(check):
 @pytest.mark.parametrize(
     ("wrong", "message"),
     [
-        (lambda eta: 0.5, r"returned 0.5; .* 0.16666667 .*the edge particle's own term W\(0\)"),
-        (lambda eta: 0.5 - 2 / (3 * eta), r"you subtracted the whole self term"),
+        (lambda eta: 0.5, r"returned 0.5; .* 0.16666667 .*the edge particle keeps its own term"),
+        (
+            lambda eta: 0.5 - 2 / (3 * eta),
+            r"the whole self term Delta W\(0\) is taken off, but the edge particle keeps its own "
+            r"term: only the terms k <= -1 are missing$",
+        ),
+        (
+            lambda eta: 1 - 2 / (3 * eta),
+            r"returned 0.33333333; .*: that takes off the neighbours on both sides, leaving the "
+            r"self term alone; at the edge only one side, the terms k <= -1, is missing$",
+        ),
         (lambda eta: 0.5 + 1 / (3 * eta), r"that is the ratio rho_0 / rho_mid, not the deficit"),
         (lambda eta: 0.5 - 1 / (2 * eta), r"the 2/3 is missing"),
         (lambda eta: 0.5 - 1 / (3 * eta) + 1 / (24 * eta**3), r"my_deficit\(1\) returned 0.208"),
@@ -106,8 +116,22 @@ def test_edge_deficit_slips(wrong, message):
     def my_deficit(eta):
         return wrong(eta)
 
-    with pytest.raises(CheckFailed, match=message):
+    with pytest.raises(CheckFailed, match=message) as info:
         checks.check_edge_deficit(my_deficit)
+    assert not ANSWERS.search(str(info.value)), "a slip's message gives the exercise's answer"
+
+
+# the closed forms of 05's two exercises, as a message or a docstring could write them
+ANSWERS = re.compile(
+    r"1 ?/ ?2 - 1 ?/ ?\(? ?3 ?\*? ?eta|0\.5 - 1 ?/ ?\(3|\(1 - Delta W\(0\)\) ?/ ?2|"
+    r"ceil\(2 ?\*? ?eta - 1\)|i \+ 1 < 2 ?eta"
+)
+
+
+def test_no_message_or_docstring_gives_the_answer_of_05():
+    for check in (checks.check_edge_deficit, checks.check_affected_count):
+        assert not ANSWERS.search(check.__doc__), check.__name__
+    assert ANSWERS.search("0.5 - 1 / (3 * eta)") and ANSWERS.search("ceil(2 eta - 1)")
 
 
 @pytest.mark.parametrize(
@@ -115,7 +139,11 @@ def test_edge_deficit_slips(wrong, message):
     [
         (lambda eta: math.ceil(2 * eta), r"my_count\(0.5\) returned 1; .* exactly 2h away"),
         (lambda eta: math.floor(2 * eta), r"my_count\(0.5\) returned 1; .*\(one too many"),
-        (lambda eta: max(0, math.floor(2 * eta - 1)), r"my_count\(0.7\) .*\(rounded down"),
+        (
+            lambda eta: max(0, math.floor(2 * eta - 1)),
+            r"my_count\(0.7\) .*\(one too few, rounded down: every particle whose nearest "
+            r"missing site is closer than 2h feels the edge\)$",
+        ),
         (lambda eta: 2 * eta - 1, r"my_count\(0.5\) returned 0.0, a float; .* return an int"),
         (lambda eta: max(0.0, np.ceil(2 * eta - 1)), r"returned 0.0, a float"),
         (lambda eta: None, r"returned None: the function needs a return statement"),
@@ -125,8 +153,9 @@ def test_affected_count_slips(wrong, message):
     def my_count(eta):
         return wrong(eta)
 
-    with pytest.raises(CheckFailed, match=message):
+    with pytest.raises(CheckFailed, match=message) as info:
         checks.check_affected_count(my_count)
+    assert not ANSWERS.search(str(info.value)), "a slip's message gives the exercise's answer"
 
 
 def _sum_with(x, h, ghosts):
@@ -256,5 +285,5 @@ def test_floor_division_is_named():
 
     with pytest.raises(CheckFailed, match=r"1//\(3\*eta\) is floor division"):
         checks.check_edge_deficit(my_deficit)
-    with pytest.raises(CheckFailed, match=r"the edge particle's own term W\(0\) is not"):
+    with pytest.raises(CheckFailed, match=r"the edge particle keeps its own term"):
         checks.check_edge_deficit(lambda eta: 0.5)

@@ -31,6 +31,23 @@ from .engine import (
 __all__ = ["check_density", "check_density_field"]
 
 
+_TWO_H = (
+    "that is the sum with W(r, 2h): pass h itself to the kernel, which reaches 2h by its own "
+    "q = |r|/h <= 2"
+)
+_ONLY_H = (
+    "that is the sum over the particles within h only: the kernel reaches 2h, so sum over "
+    "|x_i - x_j| <= 2h (find_neighbours(x, x0, h) searches 2h)"
+)
+
+
+def _within(x: np.ndarray, h: float, m: Any, at: np.ndarray) -> np.ndarray:
+    """The density sum at ``at`` cut at |r| <= h: the slip of taking h for the kernel's reach."""
+    r = at[:, None] - x[None, :]
+    weights = np.where(np.abs(r) <= h, M4(r, h), 0.0)
+    return weights @ np.broadcast_to(np.asarray(m, dtype=float), x.shape)
+
+
 def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
     """Check ``my_density(x, h, m)``: equation (1) at every particle, in the order of x.
 
@@ -47,7 +64,7 @@ def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
     CheckFailed
         Naming the worst particle where it differs from the library by more than 1e-9, and the
         slip when it is a common one (j = i left out, sorted order, m_i for m_j, no masses, the
-        2D or 3D prefactor).
+        2D or 3D prefactor, 2h passed to the kernel as h, the sum cut at h instead of 2h).
     """
     _refuse_shortcuts(
         my_density,
@@ -83,6 +100,8 @@ def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
                 "that is the 2D prefactor 10/(7 pi h^2); in 1D W = 2/(3h) w(q)": expected
                 * 15
                 / (7 * math.pi * h),
+                _TWO_H: density(x, 2 * h, m),
+                _ONLY_H: _within(x, h, m, x),
             }
             hint = _order_slip(got, expected, x, 1e-9)
             hint = f": {hint}" if hint else ""
@@ -134,6 +153,11 @@ def check_density_field(my_density_field: Callable[[Any, float, Any], Any]) -> N
         )
         got = _as_float_array(my_density_field, result, call, shape=at.shape)
         expected = density(x, h, at=at)
+        for why, value in ((_TWO_H, density(x, 2 * h, at=at)), (_ONLY_H, _within(x, h, 1, at))):
+            if np.allclose(got, value, rtol=1e-9, atol=1e-12) and not np.allclose(
+                value, expected, rtol=1e-9, atol=1e-12
+            ):
+                raise CheckFailed(f"{call} is off at {at.size} points: {why}")
         on_particle = np.isin(at, x)
         dropped = expected - on_particle * float(M4(0.0, h))
         if not np.allclose(got, expected, rtol=1e-9, atol=1e-12) and np.allclose(

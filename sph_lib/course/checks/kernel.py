@@ -111,6 +111,12 @@ def _trial_shape(q: np.ndarray) -> np.ndarray:
 _TRIAL_SIGMA = {1: 3 / (2 * 1.7), 2: 6 / (math.pi * 1.7**2), 3: 15 / (2 * math.pi * 1.7**3)}
 
 
+def _both_signs(shape: Callable[..., Any], support: float) -> float:
+    """1 / the integral of ``shape`` over -support..support: the slip of using q < 0."""
+    q = np.linspace(-support, support, 200_001)
+    return float(1 / np.trapezoid(shape(q), q))
+
+
 def check_normalisation(my_normalisation: Callable[[Callable[..., Any], float, int], Any]) -> None:
     """Check ``my_normalisation(shape, support, dim)``: sigma_d = 1 / integral of w over d dims.
 
@@ -127,7 +133,10 @@ def check_normalisation(my_normalisation: Callable[[Callable[..., Any], float, i
     Raises
     ------
     CheckFailed
-        If a constant is off by more than 1e-6 relative.
+        If a constant is off by more than 1e-6 relative, naming the slip when it is a common
+        one: M4's constant typed in, the integral itself, another dimension's measure, the
+        factor 2 of the line left out (or put on the plane or in space), the shape taken at
+        q < 0 (an integral over -R..R).
     """
     cases = [("M4.shape", M4.shape, M4.support, d, M4.normalisation(d)) for d in (1, 2, 3)]
     cases += [("M6.shape", M6.shape, M6.support, d, M6.normalisation(d)) for d in (1, 3)]
@@ -154,6 +163,21 @@ def check_normalisation(my_normalisation: Callable[[Callable[..., Any], float, i
                 )
             elif _close(got, 1 / expected, rel_tol=1e-6):
                 hint = ": that is the integral itself; sigma is one over it"
+            elif dim == 1 and _close(got, 2 * expected, rel_tol=1e-6):
+                hint = (
+                    ": the factor 2 on the line is missing, the line has q of both signs: "
+                    "integrate 2 w(q) dq from 0 to the support"
+                )
+            elif dim > 1 and _close(got, expected / 2, rel_tol=1e-6):
+                hint = (
+                    f": the factor 2 is the line's alone; in {dim}D the measure is "
+                    + {2: "2 pi q dq", 3: "4 pi q^2 dq"}[dim]
+                )
+            elif dim == 1 and _close(got, _both_signs(shape, support), rel_tol=1e-4):
+                hint = (
+                    ": that integrates the shape over -support..support, but shape(q) is for "
+                    "q >= 0 (not 0 below): integrate from 0 and double it, the factor 2 on the line"
+                )
             elif any(
                 _close(got, c[4], rel_tol=1e-6) for c in cases if c[0] == name and c[3] != dim
             ):

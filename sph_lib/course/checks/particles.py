@@ -86,7 +86,9 @@ def check_smoothing_length(my_smoothing_length: Callable[[Any, float], Any]) -> 
     ------
     CheckFailed
         If a value differs from the library's by more than 1e-9 relative, naming the common
-        slips (eta/n, j = i included, the right-hand gap only, one h per particle).
+        slips (eta/n, eta forgotten, j = i included, the right-hand gap only, neighbours in
+        the order of the array taken for the nearest ones when x is not sorted, one h per
+        particle).
     """
     _refuse_shortcuts(
         my_smoothing_length,
@@ -111,13 +113,28 @@ def check_smoothing_length(my_smoothing_length: Callable[[Any, float], Any]) -> 
         got = _number(result, call, "one number, h")
         if _close(got, expected):
             continue
+        gaps = np.abs(np.diff(x))  # between neighbours in the array's order
+        beside = np.minimum(np.append(gaps, np.inf), np.insert(gaps, 0, np.inf))
         slips = {
             "that is eta times the lattice spacing 1/n: compute the mean nearest-neighbour "
             "distance of the x you are given (disorder changes it)": eta / x.size,
+            "eta is forgotten: that is the mean nearest-neighbour distance itself; h is eta "
+            "times it": expected / eta,
             "that is eta times the mean gap to the right-hand neighbour; use each particle's "
             "nearest neighbour on either side": eta * np.mean(np.diff(np.sort(x))),
+            "x is not sorted here, so x[i - 1] and x[i + 1] are not the nearest neighbours: "
+            "sort a copy first (np.sort) or take the min over every j": eta * np.mean(beside),
+            "x is not sorted here, so x[i + 1] - x[i] is not the gap to a nearest neighbour: "
+            "sort a copy first (np.sort) or take the min over every j": eta * np.mean(gaps),
         }
-        hint = next((f" ({why})" for why, v in slips.items() if _close(got, float(v))), "")
+        hint = next(
+            (
+                f" ({why})"
+                for why, v in slips.items()
+                if _close(got, float(v)) and not _close(float(v), expected)
+            ),
+            "",
+        )
         if got == 0.0:
             hint = (
                 " (j = i included: the distance of a particle to itself is 0; leave j = i out "

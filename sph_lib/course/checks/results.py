@@ -32,8 +32,8 @@ def check_edge_deficit(my_edge_deficit: Callable[[int], Any]) -> None:
 
     The reference is measured on a 400-particle lattice (:func:`~sph_lib.density.edge_zone`),
     for eta = 1, 2, ..., 6 and 10; the answer must be one number (a fraction, not percent)
-    agreeing to 1e-9 relative. Notebook 05, exercise 1: the closed form 1/2 - 1/(3 eta). The
-    library's density and edge measurement are refused.
+    agreeing to 1e-9 relative (notebook 05, exercise 1; neither this text nor a message gives
+    the closed form). The library's density and edge measurement are refused.
 
     Parameters
     ----------
@@ -44,9 +44,9 @@ def check_edge_deficit(my_edge_deficit: Callable[[int], Any]) -> None:
     ------
     CheckFailed
         At the first eta where it differs, naming the slip when it is a common one. A slip is
-        named only when it matches the answers at every eta (one eta cannot tell them apart:
-        at eta = 1 the sign flip and the whole self term both give -1/6): no self term (1/2),
-        the whole self term subtracted (1/2 - 2/(3 eta)), the ratio instead of the deficit,
+        named only when it matches the answers at every eta (one eta cannot tell two slips
+        apart): the self term ignored (1/2), the whole self term taken off (1/2 - 2/(3 eta)),
+        both sides' neighbours taken off (1 - 2/(3 eta)), the ratio instead of the deficit,
         the sign flipped, W(0) without its 2/3, floor division ``1//(3*eta)``, percent.
     """
     _refuse_shortcuts(
@@ -74,19 +74,21 @@ def check_edge_deficit(my_edge_deficit: Callable[[int], Any]) -> None:
             "1//(3*eta) is floor division, 0 for eta >= 1: write 1 / (3 * eta)": (
                 (lambda e: 0.5) if floor_division else (lambda e: math.nan)
             ),
-            "half a kernel is missing, but the edge particle's own term W(0) is not: only half "
-            "of the self term's share is lost": lambda e: 0.5,
+            "1/2 is half the whole sum, the self term included, but the edge particle keeps its "
+            "own term: only the terms k <= -1 are missing": lambda e: 0.5,
             "the sign is flipped: the deficit 1 - rho_0 / rho_mid is positive (rho_0 / rho_mid "
             "- 1, the table's 'first / n - 1', is its negative)": lambda e: -(0.5 - 1 / (3 * e)),
-            "you subtracted the whole self term; the interior sum holds W(0) once and the "
-            "missing half of the neighbours is (1 - Delta W(0)) / 2": lambda e: 0.5 - 2 / (3 * e),
+            "the whole self term Delta W(0) is taken off, but the edge particle keeps its own "
+            "term: only the terms k <= -1 are missing": lambda e: 0.5 - 2 / (3 * e),
+            "that takes off the neighbours on both sides, leaving the self term alone; at the "
+            "edge only one side, the terms k <= -1, is missing": lambda e: 1 - 2 / (3 * e),
             "that is the ratio rho_0 / rho_mid, not the deficit 1 - rho_0 / rho_mid": lambda e: (
                 0.5 + 1 / (3 * e)
             ),
             "W(0) = 2/(3h), so Delta W(0) = 2/(3 eta); the 2/3 is missing": lambda e: (
                 0.5 - 1 / (2 * e)
             ),
-            "that is in percent: return the fraction (0.1667, not 16.67)": lambda e: (
+            "that is in percent: return the fraction (divide by 100)": lambda e: (
                 100 * (0.5 - 1 / (3 * e))
             ),
         }
@@ -120,9 +122,9 @@ def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
     ------
     CheckFailed
         At the first eta where the prediction disagrees with the measurement, naming the
-        common slips: one too many at integer 2 eta (floor(2 eta) or ceil(2 eta); the particle
-        whose nearest missing site is exactly 2h away loses only W(2h) = 0), or 2 eta - 1
-        rounded down.
+        common slips without giving the rule: one too many where 2 eta is an integer (the
+        particle whose nearest missing site is exactly 2h away loses only W(2h) = 0), or one
+        too few elsewhere (rounded down).
     """
     _refuse_shortcuts(
         my_affected_count,
@@ -143,7 +145,10 @@ def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
                     f"is exactly 2h away loses only W(2h) = 0)"
                 )
             elif 2 * eta != int(2 * eta) and got == math.floor(2 * eta - 1):
-                hint = " (rounded down: particle i feels the edge while i + 1 < 2 eta)"
+                hint = (
+                    " (one too few, rounded down: every particle whose nearest missing site is "
+                    "closer than 2h feels the edge)"
+                )
             raise CheckFailed(
                 f"{call} returned {got}; at eta = {eta:g}, "
                 f"{measured} particle{'s' if measured != 1 else ''} at each edge "
