@@ -420,7 +420,7 @@ def test_typed_in_normalisation_constants_are_caught():
 
 
 def shortcut_density(x, h, m):
-    return sph.density(x, h, m)
+    return sph.density(x, h, m=m)
 
 
 @pytest.mark.parametrize(
@@ -462,7 +462,7 @@ def test_library_shortcuts_are_refused(check, shortcut, named):
 
 def test_a_shortcut_inside_a_helper_or_an_import_is_found():
     def helper(x, h, m):
-        return sph.density(x, h, m)
+        return sph.density(x, h, m=m)
 
     def my_density(x, h, m):
         return helper(x, h, m)

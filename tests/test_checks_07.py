@@ -311,7 +311,7 @@ def test_messages_are_one_sentence():
         ),
         (
             checks.check_adaptive_h,
-            lambda x, i, eta: (float(sph.adaptive_smoothing_lengths(x, 1.0, eta).h[i]), 5),
+            lambda x, i, eta: (float(sph.adaptive_smoothing_lengths(x, m=1.0, eta=eta).h[i]), 5),
             "sph.adaptive_smoothing_lengths",
         ),
     ],

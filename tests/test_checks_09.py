@@ -114,17 +114,17 @@ def test_a_stub_raises_its_own_error():
     [
         (
             checks.check_interpolant,
-            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m, rho),
+            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m=m, rho=rho),
             "sph.interpolate",
         ),
         (
             checks.check_interpolant,
-            lambda x, h, A, m, rho: sph.density(x, h, m * A / rho),
+            lambda x, h, A, m, rho: sph.density(x, h, m=m * A / rho),
             "sph.density",
         ),
         (
             checks.check_difference_gradient,
-            lambda x, h, A, m, rho: sph.gradient(x, h, A, m, rho, form="difference"),
+            lambda x, h, A, m, rho: sph.gradient(x, h, A, m=m, rho=rho, form="difference"),
             "sph.gradient",
         ),
     ],
@@ -298,7 +298,7 @@ def test_the_order_study_refuses_the_library_gradient():
         errors = []
         for n in sizes:
             x = sph.uniform_positions(int(n))
-            g = sph.gradient(x, eta / n, np.sin(2 * np.pi * x), np.full(n, 1 / n), np.ones(n))
+            g = sph.gradient(x, eta / n, np.sin(2 * np.pi * x), m=np.full(n, 1 / n), rho=np.ones(n))
             inside = (x > 2 * eta / n) & (x < 1 - 2 * eta / n)
             errors.append(np.abs(g - 2 * np.pi * np.cos(2 * np.pi * x))[inside].max())
         return -np.polyfit(np.log(sizes), np.log(errors), 1)[0]

@@ -274,10 +274,10 @@ def test_regenerating_never_overwrites_a_changed_notebook(tmp_path):
     # an update to the instructor notebooks reaches the untouched one, not the changed one
     shutil.copy(INSTRUCTOR[2], source / INSTRUCTOR[2].name)
     again = editions(source, student)
-    assert again.returncode == 1
+    assert again.returncode == 0 and again.stderr == ""  # keeping the work is a success
     assert "(1 written, 1 up to date, 1 kept)" in again.stdout
-    line = again.stderr.strip()
-    assert "\n" not in line and str(mine) in line and "make student FORCE=1" in line
+    (line,) = [line for line in again.stdout.splitlines() if line.startswith("kept ")]
+    assert str(mine) in line and "make student FORCE=1" in line
     assert mine.read_text() == work and (student / INSTRUCTOR[2].name).is_file()
     lab = editions(source, student, "--keep-changed")  # make lab: keeps the work, opens the lab
     assert lab.returncode == 0 and mine.read_text() == work
@@ -286,6 +286,15 @@ def test_regenerating_never_overwrites_a_changed_notebook(tmp_path):
     (backup,) = (student / "backups").glob(f"*/{mine.name}")
     assert backup.read_text() == work and "# YOUR CODE HERE" in mine.read_text()
     assert editions(source, student).returncode == 0  # fresh again: nothing kept
+
+
+def test_a_notebook_that_cannot_be_read_is_the_failure_one_line_exit_1(tmp_path):
+    source = tmp_path / "notebooks"
+    source.mkdir()
+    (source / "01_broken.ipynb").write_text("{ not json", encoding="utf-8")
+    result = editions(source, tmp_path / "student")
+    assert result.returncode == 1 and result.stdout == ""
+    assert result.stderr.startswith("editions: error: ") and result.stderr.count("\n") == 1
 
 
 def test_make_clean_keeps_the_students_work(tmp_path):

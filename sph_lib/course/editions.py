@@ -437,9 +437,10 @@ def write_student_edition(source: Path, target: Path, *, force: bool = False) ->
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line: the student edition, or ``--stamp`` the instructor notebooks.
 
-    ``python -m sph_lib.course.editions SOURCE_DIR TARGET_DIR [--force | --keep-changed]``
-    writes the student edition; ``python -m sph_lib.course.editions --stamp DIR [--check]``
-    stamps the nbgrader metadata and the player tags.
+    ``python -m sph_lib.course.editions SOURCE_DIR TARGET_DIR [--force]`` writes the student
+    edition, keeping (one line each) the notebooks the student changed: keeping them is a
+    success. ``python -m sph_lib.course.editions --stamp DIR [--check]`` stamps the nbgrader
+    metadata and the player tags.
 
     Parameters
     ----------
@@ -449,8 +450,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success; 1 when notebooks a student changed were kept (without ``--keep-changed``)
-        or when ``--check`` finds unstamped notebooks; 2 on bad arguments.
+        0 on success, changed notebooks kept included; 1 when ``--check`` finds unstamped
+        notebooks or a notebook could not be read or written (one line says which); 2 on bad
+        arguments.
     """
     parser = argparse.ArgumentParser(
         prog="python -m sph_lib.course.editions",
@@ -465,7 +467,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--keep-changed",
         action="store_true",
-        help="keep changed notebooks and still succeed (make lab)",
+        help="keep changed notebooks (the default; accepted for make lab)",
     )
     args = parser.parse_args(argv)
     wanted = 1 if args.stamp else 2
@@ -482,26 +484,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"nbgrader metadata: {len(changed)} notebook(s) {verb} in {args.folders[0]}/")
         return 1 if args.check and changed else 0
     source, target = args.folders
-    result = write_student_edition(source, target, force=args.force)
+    try:
+        result = write_student_edition(source, target, force=args.force)
+    except (OSError, ValueError) as error:  # an unreadable notebook, a folder not writable
+        print(f"editions: error: {error}", file=sys.stderr)
+        return 1
     for path in result.written:
         print(f"wrote {path}")
     for path in result.backups:
         print(f"backed up your changed notebook as {path}")
+    for path in result.kept:
+        print(
+            f"kept {path}: you changed it, so it is not overwritten (make student FORCE=1 "
+            f"replaces it after copying yours to {target}/backups/)"
+        )
     total = len(result.written) + len(result.unchanged) + len(result.kept)
     print(
         f"student edition: {total} notebook(s) in {target}/ "
         f"({len(result.written)} written, {len(result.unchanged)} up to date, "
         f"{len(result.kept)} kept)"
     )
-    if result.kept:
-        names = ", ".join(str(p) for p in result.kept)
-        print(
-            f"kept {len(result.kept)} notebook(s) you changed, not overwritten: {names} "
-            f"(to replace them and keep yours in {target}/backups/: make student FORCE=1, "
-            "or --force)",
-            file=sys.stderr,
-        )
-        return 0 if args.keep_changed else 1
     return 0
 
 

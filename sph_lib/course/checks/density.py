@@ -49,7 +49,7 @@ def _within(x: np.ndarray, h: float, m: Any, at: np.ndarray) -> np.ndarray:
 
 
 def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
-    """Check ``my_density(x, h, m)``: equation (1) at every particle, in the order of x.
+    """Check ``my_density(x, h, m=m)``: equation (1) at every particle, in the order of x.
 
     Tolerance 1e-9 relative. The library's density sums (``sph.density`` and the like) are
     refused; the kernel and the neighbour search of lessons 02 and 03 are allowed.
@@ -84,7 +84,7 @@ def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
         call = f"{my_density.__name__}(<{x.size} positions>, {h:.6g}, <{x.size} masses>)"
         result = _call(my_density, x.copy(), h, m.copy(), shown=call[call.index("(") + 1 : -1])
         got = _as_float_array(my_density, result, call, shape=x.shape)
-        expected = density(x, h, m)
+        expected = density(x, h, m=m)
         worst = _worst(got, expected, rtol=1e-9, atol=0.0)
         if worst is not None:
             i, count, precision = worst
@@ -100,7 +100,7 @@ def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
                 "that is the 2D prefactor 10/(7 pi h^2); in 1D W = 2/(3h) w(q)": expected
                 * 15
                 / (7 * math.pi * h),
-                _TWO_H: density(x, 2 * h, m),
+                _TWO_H: density(x, 2 * h, m=m),
                 _ONLY_H: _within(x, h, m, x),
             }
             hint = _order_slip(got, expected, x, 1e-9)

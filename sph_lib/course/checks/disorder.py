@@ -334,7 +334,8 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
             raise CheckFailed(f"{call} returned h_i = {h:.10g}; h_i must be > 0{hint}")
         answers.append((call, h, steps))
     expected_h = [
-        float(adaptive_smoothing_lengths(x, 1.0, eta, tolerance=1e-12).h[i]) for x, i, eta in cases
+        float(adaptive_smoothing_lengths(x, m=1.0, eta=eta, tolerance=1e-12).h[i])
+        for x, i, eta in cases
     ]
     counts = [_newton_one(x, i, eta)[1] for x, i, eta in cases]
     for (x, i, eta), (call, h, steps), expected, newton_steps in zip(

@@ -156,7 +156,7 @@ def check_shepard(my_shepard: Callable[[Any, float, Any], Any]) -> None:
         if order:
             raise CheckFailed(f"{call}: {order}")
         rho = density(x, h)
-        kernel_sum = density(x, h, volumes)
+        kernel_sum = density(x, h, m=volumes)
         self_w = float(M4(0.0, h))
         slips = {
             "the volume is taken at i: the denominator is sum_j V_j W_ij, with each "

@@ -133,7 +133,7 @@ def _field_result(call: str, function: Callable[..., Any], result: Any, n: int) 
 
 
 def check_interpolant(my_interpolate: Callable[..., Any]) -> None:
-    """Check ``my_interpolate(x, h, A, m, rho)``: equation (9.2) at every particle.
+    """Check ``my_interpolate(x, h, A, m=m, rho=rho)``: equation (9.2) at every particle.
 
     Parameters
     ----------
@@ -160,20 +160,21 @@ def check_interpolant(my_interpolate: Callable[..., Any]) -> None:
         call = f"{my_interpolate.__name__}(<array of {x.size}>, {h:.6g}, A, m, rho)"
         result = _call(my_interpolate, x.copy(), h, A.copy(), m.copy(), rho.copy())
         got = _field_result(call, my_interpolate, result, x.size)
-        expected = interpolate(x, h, A, m, rho)
+        expected = interpolate(x, h, A, m=m, rho=rho)
         slips = {
-            "the volume m_j / rho_j is missing (you summed m_j A_j W_ij)": density(x, h, m * A),
-            "the volume m_j / rho_j is missing (you summed A_j W_ij)": density(x, h, A),
-            "the volume is taken at i (m_i / rho_i) instead of at j": (m / rho) * density(x, h, A),
+            "the volume m_j / rho_j is missing (you summed m_j A_j W_ij)": density(x, h, m=m * A),
+            "the volume m_j / rho_j is missing (you summed A_j W_ij)": density(x, h, m=A),
+            "the volume is taken at i (m_i / rho_i) instead of at j": (m / rho)
+            * density(x, h, m=A),
             "you divided by rho_i: the volume is m_j / rho_j, the neighbour's density": density(
-                x, h, m * A
+                x, h, m=m * A
             )
             / rho,
-            "A_i stands in the sum where A_j belongs": A * density(x, h, m / rho),
+            "A_i stands in the sum where A_j belongs": A * density(x, h, m=m / rho),
             "the j = i term is missing (a particle is its own neighbour)": expected
             - m / rho * A * float(M4(0.0, h)),
             "sum over the given particles only: open walls, no periodic images or ghosts": (
-                interpolate(x, h, A, m, rho, boundary="periodic")
+                interpolate(x, h, A, m=m, rho=rho, boundary="periodic")
             ),
         }
         _field_mismatch(my_interpolate, call, got, expected, case, slips, "your result", 1e-12)
@@ -208,7 +209,7 @@ def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
         call = f"{my_gradient.__name__}(<array of {x.size}>, {h:.6g}, A, m, rho)"
         result = _call(my_gradient, x.copy(), h, A.copy(), m.copy(), rho.copy())
         got = _field_result(call, my_gradient, result, x.size)
-        expected = gradient(x, h, A, m, rho, form="difference")
+        expected = gradient(x, h, A, m=m, rho=rho, form="difference")
         r = x[:, None] - x[None, :]
         sigma = M4.normalisation(1)
         pairs = (m / rho)[None, :] * (A[None, :] - A[:, None])
@@ -226,10 +227,10 @@ def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
             ),
             "the sign is flipped: dW/dx_i has the sign of r_ij = x_i - x_j": -expected,
             "A_i is not subtracted: that is the plain form (9.3)": gradient(
-                x, h, A, m, rho, form="plain"
+                x, h, A, m=m, rho=rho, form="plain"
             ),
             "the volume is taken at i (m_i / rho_i) instead of at j": (m / rho)
-            * gradient(x, h, A, 1.0, 1.0, form="difference"),
+            * gradient(x, h, A, m=1.0, rho=1.0, form="difference"),
             "sigma = 2/3 is missing: dW/dx = (sigma / h^2) w'(q)": expected / sigma,
             "dW/dx is sigma / h^2 times dw/dq: a factor 1/h is missing": expected * h,
             "dW/dx is sigma / h^2 times dw/dq: the 1/h^2 is missing": expected * h**2,
@@ -242,13 +243,13 @@ def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
                 sigma / h**2 * M4.shape_derivative(r / h) * np.sign(r)
             ),
             "that is the symmetric form (9.5); the exercise asks for the difference form (9.4)": (
-                gradient(x, h, A, m, rho, form="symmetric")
+                gradient(x, h, A, m=m, rho=rho, form="symmetric")
             ),
             "that is the linear form (9.6), divided by D_i; the exercise asks for (9.4)": (
-                gradient(x, h, A, m, rho, form="linear")
+                gradient(x, h, A, m=m, rho=rho, form="linear")
             ),
             "sum over the given particles only: open walls, no periodic images or ghosts": (
-                gradient(x, h, A, m, rho, form="difference", boundary="periodic")
+                gradient(x, h, A, m=m, rho=rho, form="difference", boundary="periodic")
             ),
             "np.gradient is a finite difference of neighbouring values, not the SPH sum (9.4)": (
                 finite
@@ -313,8 +314,8 @@ def _lattice_gradient_order(
     for n in sizes:
         x = uniform_positions(int(n))
         h = eta / n
-        density_here = 1.0 if rho == "one" else density(x, h, 1.0 / n)
-        slope = gradient(x, h, np.sin(2 * np.pi * x), 1.0 / n, density_here)
+        density_here = 1.0 if rho == "one" else density(x, h, m=1.0 / n)
+        slope = gradient(x, h, np.sin(2 * np.pi * x), m=1.0 / n, rho=density_here)
         error = np.abs(slope - 2 * np.pi * np.cos(2 * np.pi * x))
         inside = (x > 2 * h) & (x < 1 - 2 * h) if interior else np.ones(x.size, dtype=bool)
         errors.append(float(error[inside].max()))
