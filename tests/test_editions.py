@@ -63,6 +63,17 @@ def test_quiz_answers_are_for_the_instructor_in_every_lesson():
     assert tagged == [p.name for p in INSTRUCTOR]  # every lesson's answers are tagged
 
 
+@pytest.mark.parametrize("path", INSTRUCTOR, ids=lambda p: p.name[:2])
+def test_what_replaces_an_answer_asks_for_it_and_never_explains_the_editions(path):
+    for cell in nbformat.read(path, as_version=4).cells:
+        student = cell.metadata.get("student_source")
+        if student is None:
+            continue
+        assert not re.search(r"\bedition|nbgrader|release", student, flags=re.IGNORECASE), student
+        if student.lstrip().startswith("## ") and "Summary" in student.splitlines()[0]:
+            assert re.search(r"\b(your own|write|add)\b", student, flags=re.IGNORECASE), student
+
+
 def test_solution_blocks_become_the_stub_at_their_indent(tmp_path):
     source = f"def f(x):\n    {BEGIN}\n    secret = 42\n    return secret\n    {END}\n\nprint(1)"
     notebook = new_notebook(cells=[new_code_cell(source), new_code_cell("f(1)")])

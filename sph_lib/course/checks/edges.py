@@ -62,7 +62,7 @@ def check_mirror_density(my_mirror_density: Callable[[Any, float], Any]) -> None
         my_mirror_density,
         _DENSITY_SUMS,
         "build the ghosts and sum over particles and ghosts yourself",
-        ("sph.cubic_spline", "sph.M4", "your my_density of lesson 04"),
+        ("sph.cubic_spline", "sph.M4", "a density sum of your own, defined in this notebook"),
     )
     for x, eta in cases:
         h = smoothing_length(x, eta)
