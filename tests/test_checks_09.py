@@ -114,17 +114,17 @@ def test_a_stub_raises_its_own_error():
     [
         (
             checks.check_interpolant,
-            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m, rho),
+            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m=m, rho=rho),
             "sph.interpolate",
         ),
         (
             checks.check_interpolant,
-            lambda x, h, A, m, rho: sph.density(x, h, m * A / rho),
+            lambda x, h, A, m, rho: sph.density(x, h, m=m * A / rho),
             "sph.density",
         ),
         (
             checks.check_difference_gradient,
-            lambda x, h, A, m, rho: sph.gradient(x, h, A, m, rho, form="difference"),
+            lambda x, h, A, m, rho: sph.gradient(x, h, A, m=m, rho=rho, form="difference"),
             "sph.gradient",
         ),
     ],
@@ -212,6 +212,10 @@ def sorted_only(x, h, A, m, rho):
     ("wrong", "hint"),
     [
         (lambda x, h, A, m, rho: pair_matrices(x, h)[0] @ A, "you summed A_j W_ij"),
+        (
+            lambda x, h, A, m, rho: pair_matrices(x, h)[0] @ (m * A) / rho,
+            r"you divided by rho_i: the volume is m_j / rho_j, the neighbour's density$",
+        ),
         (lambda x, h, A, m, rho: A * (pair_matrices(x, h)[0] @ (m / rho)), "A_i stands in"),
         (
             lambda x, h, A, m, rho: sph_periodic(x, h, A, m, rho),
@@ -294,7 +298,7 @@ def test_the_order_study_refuses_the_library_gradient():
         errors = []
         for n in sizes:
             x = sph.uniform_positions(int(n))
-            g = sph.gradient(x, eta / n, np.sin(2 * np.pi * x), np.full(n, 1 / n), np.ones(n))
+            g = sph.gradient(x, eta / n, np.sin(2 * np.pi * x), m=np.full(n, 1 / n), rho=np.ones(n))
             inside = (x > 2 * eta / n) & (x < 1 - 2 * eta / n)
             errors.append(np.abs(g - 2 * np.pi * np.cos(2 * np.pi * x))[inside].max())
         return -np.polyfit(np.log(sizes), np.log(errors), 1)[0]

@@ -63,6 +63,17 @@ def test_quiz_answers_are_for_the_instructor_in_every_lesson():
     assert tagged == [p.name for p in INSTRUCTOR]  # every lesson's answers are tagged
 
 
+@pytest.mark.parametrize("path", INSTRUCTOR, ids=lambda p: p.name[:2])
+def test_what_replaces_an_answer_asks_for_it_and_never_explains_the_editions(path):
+    for cell in nbformat.read(path, as_version=4).cells:
+        student = cell.metadata.get("student_source")
+        if student is None:
+            continue
+        assert not re.search(r"\bedition|nbgrader|release", student, flags=re.IGNORECASE), student
+        if student.lstrip().startswith("## ") and "Summary" in student.splitlines()[0]:
+            assert re.search(r"\b(your own|write|add)\b", student, flags=re.IGNORECASE), student
+
+
 def test_solution_blocks_become_the_stub_at_their_indent(tmp_path):
     source = f"def f(x):\n    {BEGIN}\n    secret = 42\n    return secret\n    {END}\n\nprint(1)"
     notebook = new_notebook(cells=[new_code_cell(source), new_code_cell("f(1)")])
@@ -274,10 +285,10 @@ def test_regenerating_never_overwrites_a_changed_notebook(tmp_path):
     # an update to the instructor notebooks reaches the untouched one, not the changed one
     shutil.copy(INSTRUCTOR[2], source / INSTRUCTOR[2].name)
     again = editions(source, student)
-    assert again.returncode == 1
+    assert again.returncode == 0 and again.stderr == ""  # keeping the work is a success
     assert "(1 written, 1 up to date, 1 kept)" in again.stdout
-    line = again.stderr.strip()
-    assert "\n" not in line and str(mine) in line and "make student FORCE=1" in line
+    (line,) = [line for line in again.stdout.splitlines() if line.startswith("kept ")]
+    assert str(mine) in line and "make student FORCE=1" in line
     assert mine.read_text() == work and (student / INSTRUCTOR[2].name).is_file()
     lab = editions(source, student, "--keep-changed")  # make lab: keeps the work, opens the lab
     assert lab.returncode == 0 and mine.read_text() == work
@@ -286,6 +297,15 @@ def test_regenerating_never_overwrites_a_changed_notebook(tmp_path):
     (backup,) = (student / "backups").glob(f"*/{mine.name}")
     assert backup.read_text() == work and "# YOUR CODE HERE" in mine.read_text()
     assert editions(source, student).returncode == 0  # fresh again: nothing kept
+
+
+def test_a_notebook_that_cannot_be_read_is_the_failure_one_line_exit_1(tmp_path):
+    source = tmp_path / "notebooks"
+    source.mkdir()
+    (source / "01_broken.ipynb").write_text("{ not json", encoding="utf-8")
+    result = editions(source, tmp_path / "student")
+    assert result.returncode == 1 and result.stdout == ""
+    assert result.stderr.startswith("editions: error: ") and result.stderr.count("\n") == 1
 
 
 def test_make_clean_keeps_the_students_work(tmp_path):
