@@ -11,6 +11,9 @@
 #   make report    - execute the notebooks, write offline HTML reports to reports/ (+ index.html)
 #                    (a student: make report NOTEBOOKS=student REPORTS=handin ALLOW_ERRORS=1)
 #   make app       - the density explorer as a page without code (voila), for a projector
+#   make release   - the student release in release/ (RELEASE=... elsewhere): a git repository
+#                    that a hub hands out with nbgitpuller; one commit per release that changes
+#   make handin    - handin/<ID>.zip of student/: notebooks and their HTML reports (ID=... or asked)
 #   make bench  - benchmarks (print tables, save plots)
 # .venv is (re)built whenever environment.txt or pyproject.toml is newer than it.
 
@@ -24,8 +27,10 @@ NOTEBOOKS ?= notebooks
 REPORTS ?= reports
 ALLOW_ERRORS ?=
 FORCE ?=
+RELEASE ?= release
+ID ?=
 
-.PHONY: lab instructor-lab test run bench notebooks student stamp report app clean
+.PHONY: lab instructor-lab test run bench notebooks student stamp report app release handin clean
 
 LESSONS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
 
@@ -74,6 +79,13 @@ app: $(STAMP)
 	JUPYTER_PATH=app/jupyter $(BIN)/voila app/density_app.ipynb --template=sph_app \
 		--no-browser --port=$(APP_PORT) --Voila.ip=127.0.0.1
 
-# student/ and handin/ hold a student's own work: no target removes them
+release: $(STAMP)
+	$(BIN)/python -m sph_lib.course.release notebooks --out $(RELEASE)
+
+handin: $(STAMP)
+	$(BIN)/python -m sph_lib.course.handin --notebooks student $(if $(ID),--id='$(ID)')
+
+# student/ and handin/ hold a student's own work, release/ the releases' history: no target
+# removes them
 clean:
 	rm -rf $(VENV) results reports notebooks/results benchmarks/output .pytest_cache .hypothesis

@@ -11,7 +11,7 @@ from numpydoc.validate import validate
 
 import sph_lib
 from sph_lib import adaptive, cli, hydro, io, riemann, shock_tube
-from sph_lib.course import alt_text, checks, editions, reports, widgets
+from sph_lib.course import alt_text, checks, editions, handin, release, reports, widgets
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -21,9 +21,8 @@ PUBLIC = [
     if inspect.isfunction(getattr(sph_lib, name)) or inspect.isclass(getattr(sph_lib, name))
 ]
 # the modules the notebooks, the reports and the command line use, beside the top-level names
-NOTEBOOK_MODULES = [
-    widgets, checks, editions, reports, alt_text, adaptive, cli, io, hydro, riemann, shock_tube
-]
+NOTEBOOK_MODULES = [widgets, checks, editions, reports, alt_text, adaptive, cli, io, hydro]
+NOTEBOOK_MODULES += [riemann, shock_tube, release, handin]
 PUBLIC += [
     getattr(module, name)
     for module in NOTEBOOK_MODULES

@@ -36,4 +36,4 @@ update: $(ENV)
 	$(PY) -m nbgitpuller.pull "$$(git remote get-url origin)" "$$(git rev-parse --abbrev-ref HEAD)" .
 
 handin: $(ENV)
-	$(PY) -m sph_lib.course.handin --notebooks . $(if $(ID),--id '$(ID)')
+	$(PY) -m sph_lib.course.handin --notebooks . $(if $(ID),--id='$(ID)')
