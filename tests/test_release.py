@@ -10,6 +10,7 @@ keeps the student's work.
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import io
 import os
@@ -71,7 +72,7 @@ def test_the_release_holds_what_students_get_and_nothing_more(release):
     lessons = {p.name for p in LESSONS}
     top = {"README.md", "Makefile", ".gitignore", "environment.txt", "pyproject.toml"}
     assert files == lessons | shipped | top
-    assert "sph_lib/course/editions.py" not in files and "sph_lib/course/checks.py" in files
+    assert "sph_lib/course/editions.py" not in files and "sph_lib/course/handin.py" in files
     for path in (LESSONS[0], LESSONS[-1]):  # the one edition code: as make student writes
         assert (release / path.name).read_text(encoding="utf-8") == student_notebook(path)
     for name in ("environment.txt", "pyproject.toml"):
@@ -98,6 +99,36 @@ def test_the_student_makefile_has_the_students_targets(release):
     assert not targets & {"test", "student", "release", "stamp", "notebooks", "instructor-lab"}
     ignored = (release / ".gitignore").read_text().split()
     assert {".venv/", "handin/", ".ipynb_checkpoints/"} <= set(ignored)
+
+
+def _imports(path, package):
+    """The sph_lib modules a file imports, as dotted names (relative imports resolved)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*parts, *([base] if base else [])])
+            found.append(base)
+            found += [f"{base}.{a.name}" for a in node.names]
+    return [name for name in found if name.split(".")[0] == "sph_lib"]
+
+
+def test_no_shipped_module_imports_one_that_stays_behind(release):
+    """Every sph_lib module the release's library imports is in the release too."""
+    shipped = {p.relative_to(release) for p in (release / "sph_lib").rglob("*.py")}
+    names = {".".join(p.with_suffix("").parts).removesuffix(".__init__") for p in shipped}
+    checked = 0
+    for path in shipped:
+        package = ".".join(path.parent.parts)
+        for name in _imports(release / path, package):
+            module = name if name in names else name.rsplit(".", 1)[0]
+            assert module in names, f"{path} imports {name}, which is not in the release"
+            checked += 1
+    assert checked > 20
 
 
 def test_the_release_imports_its_own_library_without_the_instructors_tools(release):

@@ -51,8 +51,14 @@ PACKAGE = Path(__file__).resolve().parents[1]
 ROOT = PACKAGE.parent
 """The project's folder: ``environment.txt`` and ``pyproject.toml`` come from here."""
 TEMPLATE = Path(__file__).resolve().parent / "release_template"
-INSTRUCTOR_ONLY = ("course/editions.py", "course/release.py", "course/release_template")
-"""Paths under ``sph_lib/`` that stay out of the release: the instructor's tools."""
+INSTRUCTOR_ONLY = (
+    "course/editions.py",
+    "course/release.py",
+    "course/release_template",
+    "course/plan.py",
+)
+"""Paths under ``sph_lib/`` that stay out of the release: the instructor's tools (the edition
+and the release, which hold the solution markers, and the course plan, which reads them)."""
 BRANCH = "main"
 SUBJECT = "Release"
 """Every release commit's subject starts with this word (how a release repository is known)."""
