@@ -1,51 +1,11 @@
-"""SPH hydrodynamics in 1D: the Sod shock tube (Price 2012, secs. 2-4; Phantom, Price et al. 2018).
+"""The Sod shock tube as a set-up of the hydro driver (Price 2012, secs. 2-4; Phantom).
 
-Equal-mass particles fill [-0.5, 0.5]: the left state for x < 0, the right for x > 0, so the
-spacing ratio is the density ratio. Each step:
-
-1. **Density and h** (Price 2012, eqs. 10-12): :math:`\\rho_a = \\sum_b m W(x_{ab}, h_a)` with
-   :math:`h_a = \\eta m / \\rho_a`, solved together by the library's safeguarded Newton step
-   (:func:`~sph_lib.adaptive.newton_update`), started from the previous step's h. The grad-h
-   term is :math:`\\Omega_a = 1 - \\frac{\\partial h_a}{\\partial \\rho_a} \\sum_b m
-   \\frac{\\partial W_{ab}(h_a)}{\\partial h_a} = 1 + \\frac{h_a}{\\rho_a}
-   \\frac{\\partial \\rho_a}{\\partial h_a}`
-   (1D, where :math:`\\partial h/\\partial\\rho = -h/\\rho`).
-2. **Forces from the Lagrangian** :math:`L = \\sum_a m (\\tfrac12 v_a^2 - u_a(\\rho_a))`
-   (Price 2012, eqs. 33-35), with :math:`\\nabla_a W_{ab} = \\hat r_{ab} F_{ab}`,
-   :math:`F = \\sigma_1 h^{-2} w'(q)`:
-
-   .. math::
-
-       \\frac{dv_a}{dt} = -\\sum_b m \\left[\\frac{P_a + q^a_{ab}}{\\Omega_a \\rho_a^2} F_{ab}(h_a)
-           + \\frac{P_b + q^b_{ab}}{\\Omega_b \\rho_b^2} F_{ab}(h_b)\\right] \\hat r_{ab},
-       \\qquad
-       \\frac{du_a}{dt} = \\sum_b m \\frac{P_a + q^a_{ab}}{\\Omega_a \\rho_a^2}
-           v_{ab} \\cdot \\hat r_{ab} F_{ab}(h_a) + \\Lambda_a.
-
-3. **Artificial viscosity**, signal-velocity form (Monaghan 1997; as in Phantom, Price et al.
-   2018, eqs. 40-41): for approaching pairs (:math:`v_{ab}\\cdot\\hat r_{ab} < 0`)
-   :math:`q^a_{ab} = -\\tfrac12 \\rho_a v_{\\rm sig,a}\\, v_{ab}\\cdot\\hat r_{ab}` with
-   :math:`v_{\\rm sig,a} = \\alpha c_a + \\beta |v_{ab}\\cdot\\hat r_{ab}|`; zero otherwise.
-4. **Artificial conductivity** (Price 2008):
-   :math:`\\Lambda_a = \\sum_b m \\alpha_u v^u_{\\rm sig} (u_a - u_b) \\tfrac12
-   [F_{ab}(h_a)/(\\Omega_a\\rho_a) + F_{ab}(h_b)/(\\Omega_b\\rho_b)]`,
-   :math:`v^u_{\\rm sig} = \\sqrt{|P_a - P_b| / \\bar\\rho_{ab}}`.
-5. **Kick-drift-kick leapfrog** with :math:`\\Delta t = \\min_a C h_a / v^{\\rm dt}_{\\rm sig,a}`,
-   :math:`v^{\\rm dt}_{\\rm sig,a} = \\max_b [\\max(c_a, c_b)
-   + 2 \\max(0, -v_{ab}\\cdot\\hat r_{ab})]`,
-   and a force limit :math:`0.25 \\sqrt{h_a / |a_a|}`.
-
-**Walls: mirror ghosts.** Every particle within reach of a wall at x = -0.5 or 0.5 has a ghost
-reflected across it, with the same density, h, thermal energy and pressure and the velocity
-reversed. That is a reflecting wall exactly at the box edge: the ghost pairs cancel in the
-energy (the walls do no work), the density next to the wall is the interior one (lesson 06),
-and nothing has to be set by hand. Fixed boundary particles would need their own frozen state
-and a layer of at least one kernel radius, and they do work on the gas if it moves. The walls
-push on the gas (pressure 1 on the left, 0.1 on the right in Sod), so total momentum is not
-conserved: it grows as :math:`(P_L - P_R)\\, t` while no wave has reached a wall.
-
-Pairs are found per step in sorted order (offsets k = 1, 2, ... with shrinking active sets),
-vectorised with numpy, so the cost per particle per step does not depend on N.
+Equal-mass particles fill [-0.5, 0.5] between reflecting walls (:class:`.boundaries.Walls`):
+the left state for x < 0, the right for x > 0, so the spacing ratio is the density ratio.
+An adiabatic gas (:class:`.eos.Adiabatic`) with viscosity and conductivity; the step is the
+driver's (:func:`.integrator.evolve`: density with h and Omega, forces, time step, leapfrog).
+While no wave has reached a wall, :func:`l1_errors` compares with the exact Riemann solution
+(:func:`~sph_lib.riemann.exact_riemann`).
 """
 
 from __future__ import annotations
@@ -57,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import (
+from .._validation import (
     _describe,
     as_bounded_scalar,
     as_box,
@@ -68,10 +28,12 @@ from ._validation import (
     as_state,
     check_allocation,
 )
-from .adaptive import newton_update
-from .kernels import Kernel, get_kernel
-from .neighbours import sorted_order
-from .riemann import exact_riemann
+from ..kernels import Kernel, get_kernel
+from ..riemann import exact_riemann
+from .boundaries import Walls
+from .eos import Adiabatic
+from .integrator import Scheme, SchemeFailure, Snapshot, SPHState, _evolve, derivatives
+from .timestep import courant_time_step
 
 __all__ = [
     "BOX",
@@ -110,43 +72,9 @@ _BYTES_PER_PARTICLE = 4096
 run before allocating it: about three times the peak measured by tracemalloc on Sod (1.36 KB
 per particle at n_left = 2000, 0.95 KB at 20000)."""
 
-_MARGIN = 1.25  # pairs are searched to 1.25 x the support so h may grow before a rebuild
-_H_TOLERANCE = 1e-6  # relative change of h at which the density iteration stops
-_FORCE_FACTOR = 0.25  # the force time step 0.25 sqrt(h / |a|), as in Phantom
 
-
-@dataclass(frozen=True)
-class ShockTubeParticles:
-    """One snapshot of the particles, sorted by position.
-
-    Parameters
-    ----------
-    t : float
-        Time.
-    x : numpy.ndarray
-        Positions, ascending.
-    rho : numpy.ndarray
-        Densities.
-    v : numpy.ndarray
-        Velocities.
-    p : numpy.ndarray
-        Pressures.
-    u : numpy.ndarray
-        Specific thermal energies.
-    h : numpy.ndarray
-        Smoothing lengths.
-    m : float
-        The mass of every particle.
-    """
-
-    t: float
-    x: np.ndarray
-    rho: np.ndarray
-    v: np.ndarray
-    p: np.ndarray
-    u: np.ndarray
-    h: np.ndarray
-    m: float
+ShockTubeParticles = Snapshot
+"""One snapshot of the shock tube's particles (a :class:`~.integrator.Snapshot`)."""
 
 
 @dataclass(frozen=True)
@@ -219,43 +147,6 @@ class ShockTubeRun:
     def energy_error(self) -> float:
         """Largest relative change of the total energy over the run."""
         return float(np.max(np.abs(self.energy - self.energy[0])) / abs(self.energy[0]))
-
-
-@dataclass(frozen=True)
-class SPHState:
-    """Everything :func:`sph_derivatives` computes for one configuration (sorted particles).
-
-    Parameters
-    ----------
-    rho : numpy.ndarray
-        Summation densities.
-    h : numpy.ndarray
-        Smoothing lengths, h = eta m / rho.
-    omega : numpy.ndarray
-        Grad-h terms Omega.
-    p : numpy.ndarray
-        Pressures (gamma - 1) rho u.
-    c : numpy.ndarray
-        Sound speeds.
-    dvdt : numpy.ndarray
-        Accelerations.
-    dudt : numpy.ndarray
-        Rates of change of the thermal energy.
-    dt : float
-        The time step allowed (Courant and force limits).
-    pairs : int
-        Number of pairs (ghost pairs included).
-    """
-
-    rho: np.ndarray
-    h: np.ndarray
-    omega: np.ndarray
-    p: np.ndarray
-    c: np.ndarray
-    dvdt: np.ndarray
-    dudt: np.ndarray
-    dt: float
-    pairs: int
 
 
 def _min_per_side(kernel: Kernel, eta: float) -> int:
@@ -338,100 +229,6 @@ def shock_tube_particles(
     return x, v, u, m
 
 
-def _mirror_ghosts(x: np.ndarray, reach: float) -> np.ndarray:
-    """Indices of the particles that get a ghost at the left wall, then at the right wall."""
-    a, b = BOX
-    return np.concatenate([np.flatnonzero(x < a + reach), np.flatnonzero(x > b - reach)])
-
-
-def _pair_list(xs: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """All pairs (i < j) of sorted ``xs`` with x_j - x_i < max(reach_i, reach_j).
-
-    Two sweeps over offsets k in sorted order: forward, i finds j = i + k within reach_i;
-    backward, j finds i = j - k within reach_j but beyond reach_i (so no pair comes twice).
-    A particle leaves a sweep at its first offset out of reach, so the work is O(N neighbours).
-    """
-    n = xs.size
-    first, second = [], []
-    active = np.arange(n - 1)
-    k = 1
-    while active.size:
-        d = xs[active + k] - xs[active]
-        inside = d < reach[active]
-        active = active[inside]
-        first.append(active)
-        second.append(active + k)
-        k += 1
-        active = active[active + k < n]
-    active = np.arange(1, n)
-    k = 1
-    while active.size:
-        d = xs[active] - xs[active - k]
-        inside = d < reach[active]
-        active = active[inside]
-        new = d[inside] >= reach[active - k]
-        first.append(active[new] - k)
-        second.append(active[new])
-        k += 1
-        active = active[active - k >= 0]
-    return np.concatenate(first), np.concatenate(second)
-
-
-def _courant_step(
-    c: np.ndarray,
-    h: np.ndarray,
-    targets_i: np.ndarray,
-    targets_j: np.ndarray,
-    inside_i: np.ndarray,
-    inside_j: np.ndarray,
-    vsig_pair: np.ndarray,
-    courant: float,
-) -> float:
-    """C min_a h_a / v_sig,a with v_sig,a the largest of c_a and its pairs' signal speeds."""
-    vsig = c.copy()
-    np.maximum.at(vsig, targets_i, vsig_pair[inside_i])
-    np.maximum.at(vsig, targets_j, vsig_pair[inside_j])
-    return courant * float(np.min(h / vsig))
-
-
-def courant_time_step(
-    x: Any, v: Any, c: Any, h: Any, courant: float = 0.3, kernel: Kernel | str = "M4"
-) -> float:
-    """The Courant time step of the shock tube (module docstring, item 5), open boundaries.
-
-    :math:`\\Delta t = C \\min_a h_a / v_{\\rm sig,a}`, :math:`v_{\\rm sig,a} = \\max_b
-    [\\max(c_a, c_b) + 2 \\max(0, -v_{ab} \\cdot \\hat r_{ab})]` over b = a and the neighbours
-    within the support of :math:`h_a`.
-
-    Parameters
-    ----------
-    x, v, c, h : array_like
-        Positions (ascending), velocities, sound speeds and smoothing lengths.
-    courant : float, default 0.3
-        The Courant factor C.
-    kernel : Kernel or str, default "M4"
-        Sets the support.
-
-    Returns
-    -------
-    float
-        The time step.
-
-    Examples
-    --------
-    >>> round(courant_time_step([0.0, 0.1, 0.2], [0.0, 0.0, 0.0], [1.0, 1.0, 2.0], [0.1] * 3), 4)
-    0.015
-    """
-    x, v, c, h = (np.asarray(a, dtype=float) for a in (x, v, c, h))
-    support = get_kernel(kernel).support
-    i, j = _pair_list(x, support * h)
-    r = x[j] - x[i]
-    vr = (v[i] - v[j]) * np.sign(x[i] - x[j])
-    vsig_pair = np.maximum(c[i], c[j]) + 2.0 * np.abs(np.minimum(vr, 0.0))
-    inside_i, inside_j = r < support * h[i], r < support * h[j]
-    return _courant_step(c, h, i[inside_i], j[inside_j], inside_i, inside_j, vsig_pair, courant)
-
-
 def sph_derivatives(
     x: np.ndarray,
     v: np.ndarray,
@@ -477,110 +274,29 @@ def sph_derivatives(
     SPHState
         The densities, h, Omega, pressures, sound speeds, dv/dt, du/dt and the time step.
     """
-    kernel = get_kernel(kernel)
-    sigma, support = kernel.normalisation(1), kernel.support
-    w0 = float(kernel.shape(np.zeros(1))[0])
-    n = x.size
-    h = h_guess.copy()
-    while True:  # build pairs for h up to _MARGIN x h_build; rebuild if h outgrows them
-        h_build = h.copy()
-        ghosts = _mirror_ghosts(x, support * _MARGIN * float(h.max()))
-        a, b = BOX
-        parent = np.concatenate([np.arange(n), ghosts])
-        gx = np.where(x[ghosts] < 0.5 * (a + b), 2 * a - x[ghosts], 2 * b - x[ghosts])
-        xe = np.concatenate([x, gx])
-        sign_v = np.concatenate([np.ones(n), -np.ones(ghosts.size)])
-        order = sorted_order(xe)
-        order = np.arange(xe.size) if order is None else order
-        reach = support * _MARGIN * h_build[parent[order]]
-        i, j = _pair_list(xe[order], reach)
-        i, j = order[i], order[j]
-        keep = (i < n) | (j < n)  # no ghost-ghost pairs
-        i, j = i[keep], j[keep]
-        dx = xe[i] - xe[j]
-        r = np.abs(dx)
-        real_i, real_j = (i < n).astype(float), (j < n).astype(float)
-        pi, pj = parent[i], parent[j]
-        ti, tj = np.where(i < n, i, 0), np.where(j < n, j, 0)  # ghost ends add zero weight
-        # density iteration on the fixed pair list (gather: each particle with its own h);
-        # after each pass only the pairs of the particles not yet converged are summed again
-        real_i_mask, real_j_mask = i < n, j < n
-        targets = np.concatenate([i[real_i_mask], j[real_j_mask]])
-        distances = np.concatenate([r[real_i_mask], r[real_j_mask]])
-        active = np.ones(n, dtype=bool)
-        rho, drho_dh = np.empty(n), np.empty(n)
-        for _ in range(100):
-            q = distances / h[targets]
-            w = kernel.shape(q)
-            slope = w + q * kernel.shape_derivative(q)
-            idx = np.flatnonzero(active)
-            h_a = h[idx]
-            rho[idx] = m * sigma / h_a * (w0 + np.bincount(targets, w, n)[idx])
-            drho_dh[idx] = -m * sigma / h_a**2 * (w0 + np.bincount(targets, slope, n)[idx])
-            new = newton_update(h_a, rho[idx], drho_dh[idx], eta, m)
-            done = np.abs(new - h_a) < _H_TOLERANCE * h_a
-            h[idx[~done]] = new[~done]
-            active[idx[done]] = False
-            if not active.any():
-                break
-            keep = active[targets]
-            targets, distances = targets[keep], distances[keep]
-        else:
-            raise ValueError("sph_derivatives: the density iteration did not converge")
-        if np.all(h <= _MARGIN * h_build):
-            break
-    omega = 1.0 + h / rho * drho_dh
-    p = (gamma - 1.0) * rho * u
-    c = np.sqrt(gamma * p / rho)
-
-    unit = np.sign(dx)
-    hi, hj = h[pi], h[pj]
-    fi = sigma / hi**2 * kernel.shape_derivative(r / hi)  # dW/dr with h_i, <= 0
-    fj = sigma / hj**2 * kernel.shape_derivative(r / hj)
-    vi, vj = v[pi] * sign_v[i], v[pj] * sign_v[j]
-    vr = (vi - vj) * unit  # v_ij . r_ij-hat
-    approaching = np.minimum(vr, 0.0)
-    ci, cj = c[pi], c[pj]
-    rhoi, rhoj = rho[pi], rho[pj]
-    qi = -0.5 * rhoi * (alpha * ci + beta * np.abs(vr)) * approaching
-    qj = -0.5 * rhoj * (alpha * cj + beta * np.abs(vr)) * approaching
-    gi = fi / (omega[pi] * rhoi**2)
-    gj = fj / (omega[pj] * rhoj**2)
-    force = m * ((p[pi] + qi) * gi + (p[pj] + qj) * gj) * unit
-    dvdt = np.bincount(ti, -force * real_i, n) + np.bincount(tj, force * real_j, n)
-    work_i = m * (p[pi] + qi) * gi * vr
-    work_j = m * (p[pj] + qj) * gj * vr
-    dudt = np.bincount(ti, work_i * real_i, n) + np.bincount(tj, work_j * real_j, n)
-    if alpha_u > 0:
-        vsig_u = np.sqrt(np.abs(p[pi] - p[pj]) / (0.5 * (rhoi + rhoj)))
-        bracket = 0.5 * (fi / (omega[pi] * rhoi) + fj / (omega[pj] * rhoj))
-        heat = m * alpha_u * vsig_u * (u[pi] - u[pj]) * bracket
-        dudt += np.bincount(ti, heat * real_i, n) - np.bincount(tj, heat * real_j, n)
-    # time step: signal speed over each particle's neighbours (only pairs within its support)
-    dt_courant = _courant_step(
-        c,
-        h,
-        ti[(real_i > 0) & (r < support * hi)],
-        tj[(real_j > 0) & (r < support * hj)],
-        (real_i > 0) & (r < support * hi),
-        (real_j > 0) & (r < support * hj),
-        np.maximum(ci, cj) + 2.0 * np.abs(approaching),
-        courant,
+    scheme = Scheme(
+        kernel=get_kernel(kernel),
+        eta=eta,
+        eos=Adiabatic(gamma),
+        alpha=alpha,
+        beta=beta,
+        alpha_u=alpha_u,
+        boundary=Walls(*BOX),
+        courant=courant,
     )
-    accel = np.abs(dvdt)
-    with np.errstate(divide="ignore"):
-        dt_force = _FORCE_FACTOR * float(np.min(np.sqrt(h / accel)))
-    return SPHState(
-        rho=rho,
-        h=h,
-        omega=omega,
-        p=p,
-        c=c,
-        dvdt=dvdt,
-        dudt=dudt,
-        dt=min(dt_courant, dt_force),
-        pairs=int(i.size),
-    )
+    try:
+        return derivatives(
+            np.asarray(x, dtype=float),
+            np.asarray(v, dtype=float),
+            np.asarray(u, dtype=float),
+            m,
+            np.asarray(h_guess, dtype=float),
+            scheme,
+        )
+    except SchemeFailure as error:
+        raise RuntimeError(
+            f"sph_derivatives ({scheme.kernel.name} kernel, eta = {eta!r}): {error}"
+        ) from None
 
 
 def _as_snapshot_times(snapshots: Any, t_end: float) -> list[float]:
@@ -729,77 +445,36 @@ def run_shock_tube(
     n_right = x.size - n_left
     _check_steps(left, right, gamma, eta, courant, t_end, max_steps, n_left, n_right)
     dx0 = np.where(x < 0, 0.5 / n_left, 0.5 / n_right)
-    options = dict(gamma=gamma, kernel=kernel, eta=eta, alpha=alpha, beta=beta)
-    options.update(alpha_u=alpha_u, courant=courant)
-    state = sph_derivatives(x, v, u, m, eta * dx0, **options)
-
-    def snapshot(t: float) -> ShockTubeParticles:
-        return ShockTubeParticles(
-            t=t, x=x.copy(), rho=state.rho, v=v.copy(), p=state.p, u=u.copy(), h=state.h, m=m
-        )
-
-    t = 0.0
-    times, energy, momentum = [0.0], [m * np.sum(0.5 * v * v + u)], [m * np.sum(v)]
-    kept = []
-    pending = list(times_wanted)
-    while pending and pending[0] <= 0.0:
-        kept.append(snapshot(pending.pop(0)))
-    for step in range(1, max_steps + 1):
-        target = pending[0] if pending else t_end
-        dt = state.dt
-        if t + dt >= target * (1 - 1e-12) or target - (t + dt) < 1e-3 * dt:
-            dt, landed = target - t, True
-        else:
-            landed = False
-        v_half = v + 0.5 * dt * state.dvdt
-        u_half = u + 0.5 * dt * state.dudt
-        x = x + dt * v_half
-        order = sorted_order(x)
-        if order is not None:  # particles crossed: keep arrays sorted by position
-            x, v_half, u_half = x[order], v_half[order], u_half[order]
-            dvdt_old, dudt_old, h_old = state.dvdt[order], state.dudt[order], state.h[order]
-        else:
-            dvdt_old, dudt_old, h_old = state.dvdt, state.dudt, state.h
-        if x[0] <= BOX[0] or x[-1] >= BOX[1]:
-            raise RuntimeError(f"run_shock_tube: a particle left the box at step {step}, t={t:g}")
-        v_pred = v_half + 0.5 * dt * dvdt_old
-        u_pred = u_half + 0.5 * dt * dudt_old
-        if not (np.all(np.isfinite(u_pred)) and np.all(u_pred > 0)):
-            raise RuntimeError(
-                f"run_shock_tube: thermal energy went non-positive or non-finite at step "
-                f"{step}, t={t:g}; lower courant"
-            )
-        state = sph_derivatives(x, v_pred, u_pred, m, h_old, **options)
-        v = v_half + 0.5 * dt * state.dvdt
-        u = u_half + 0.5 * dt * state.dudt
-        t = target if landed else t + dt
-        if not (np.all(np.isfinite(v)) and np.all(np.isfinite(u)) and np.all(u > 0)):
-            raise RuntimeError(
-                f"run_shock_tube: the state went non-finite or u <= 0 at step {step}, t={t:g}; "
-                f"lower courant"
-            )
-        times.append(t)
-        energy.append(m * np.sum(0.5 * v * v + u))
-        momentum.append(m * np.sum(v))
-        if landed and pending:
-            while pending and pending[0] <= t:
-                pending.pop(0)
-                kept.append(snapshot(t))
-        if landed and t >= t_end:
-            break
-    else:
-        raise ValueError(
-            f"max_steps = {max_steps} is too few for t_end = {t_end!r}: the run reached "
-            f"t = {t:g} (the last step was {dt:.3g})"
-        )
+    scheme = Scheme(
+        kernel=kernel,
+        eta=eta,
+        eos=Adiabatic(gamma),
+        alpha=alpha,
+        beta=beta,
+        alpha_u=alpha_u,
+        boundary=Walls(*BOX),
+        courant=courant,
+    )
+    run = _evolve(
+        x,
+        v,
+        u,
+        m,
+        eta * dx0,
+        scheme,
+        t_end,
+        snapshots=times_wanted,
+        max_steps=max_steps,
+        name="run_shock_tube",
+    )
     settings = dict(kernel=kernel.name, eta=eta, alpha=alpha, beta=beta, alpha_u=alpha_u)
     settings.update(courant=courant, n_left=n_left, n_right=n_right)
     return ShockTubeRun(
-        final=snapshot(t),
-        times=np.asarray(times),
-        energy=np.asarray(energy),
-        momentum=np.asarray(momentum),
-        snapshots=kept,
+        final=run.final,
+        times=run.times,
+        energy=run.energy,
+        momentum=run.momentum,
+        snapshots=run.snapshots,
         left=left,
         right=right,
         gamma=gamma,

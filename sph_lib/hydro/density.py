@@ -1,0 +1,173 @@
+"""Density, h and the grad-h term Omega (Price 2012, eqs. 10-12), on a pair list.
+
+:math:`\\rho_a = \\sum_b m W(x_{ab}, h_a)` with :math:`h_a = \\eta m / \\rho_a` (1D), solved
+together by the library's safeguarded Newton step (:mod:`sph_lib.adaptive`: Newton clamped to
+[0.8 h, 1.2 h], bisection inside a bracket of the root once it has one), started from the
+previous step's h. The grad-h term is
+
+.. math::
+
+    \\Omega_a = 1 - \\frac{\\partial h_a}{\\partial \\rho_a} \\sum_b m
+    \\frac{\\partial W_{ab}(h_a)}{\\partial h_a}
+    = 1 + \\frac{h_a}{\\rho_a} \\frac{\\partial \\rho_a}{\\partial h_a}
+
+(1D, where :math:`\\partial h/\\partial\\rho = -h/\\rho`).
+
+Pairs are found in sorted order (offsets k = 1, 2, ... with shrinking active sets), vectorised
+with numpy, so the cost per particle per step does not depend on N. They are searched to
+``MARGIN`` times the support so that h may grow before the list is rebuilt.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..adaptive import _safeguarded_step
+from ..kernels import Kernel
+
+__all__ = ["H_TOLERANCE", "MARGIN", "MAX_ITERATIONS", "Pairs", "pair_list", "solve_density"]
+
+MARGIN = 1.25
+"""Pairs are searched to 1.25 x the support so h may grow before a rebuild."""
+
+H_TOLERANCE = 1e-6
+"""Relative change of h at which the density iteration stops."""
+
+MAX_ITERATIONS = 100
+"""Iterations of the density before the scheme gives up."""
+
+
+class DensityNotConverged(Exception):
+    """The h-rho iteration did not converge (the integrator names the step and t)."""
+
+
+@dataclass
+class Pairs:
+    """Pairs (i, j) of particles and ghosts, by label (real particles 0..n-1, ghosts >= n).
+
+    ``dx`` is x_i - x_j, ``r`` = |dx|; ``pi``, ``pj`` the parents (the real particle whose
+    state a ghost carries); ``sign_i``, ``sign_j`` the velocity signs (-1 for a mirror ghost).
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    dx: np.ndarray
+    r: np.ndarray
+    pi: np.ndarray
+    pj: np.ndarray
+    sign_i: np.ndarray
+    sign_j: np.ndarray
+    n: int
+
+
+def pair_list(xs: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All pairs (i < j) of sorted ``xs`` with x_j - x_i < max(reach_i, reach_j).
+
+    Two sweeps over offsets k in sorted order: forward, i finds j = i + k within reach_i;
+    backward, j finds i = j - k within reach_j but beyond reach_i (so no pair comes twice).
+    A particle leaves a sweep at its first offset out of reach, so the work is O(N neighbours).
+    ``reach`` is the search radius (the support times ``MARGIN``), not the support test.
+    """
+    n = xs.size
+    first, second = [], []
+    active = np.arange(n - 1)
+    k = 1
+    while active.size:
+        d = xs[active + k] - xs[active]
+        inside = d < reach[active]
+        active = active[inside]
+        first.append(active)
+        second.append(active + k)
+        k += 1
+        active = active[active + k < n]
+    active = np.arange(1, n)
+    k = 1
+    while active.size:
+        d = xs[active] - xs[active - k]
+        inside = d < reach[active]
+        active = active[inside]
+        new = d[inside] >= reach[active - k]
+        first.append(active[new] - k)
+        second.append(active[new])
+        k += 1
+        active = active[active - k >= 0]
+    return np.concatenate(first), np.concatenate(second)
+
+
+def build_pairs(x: np.ndarray, h: np.ndarray, kernel: Kernel, boundary) -> Pairs:
+    """The pairs within ``MARGIN`` times the support of either end, ghosts included."""
+    n = x.size
+    xe, labels, parent, sign_v = boundary.extend(x, kernel.support * MARGIN * float(h.max()))
+    reach = kernel.support * MARGIN * h[parent[labels]]
+    si, sj = pair_list(xe, reach)
+    i, j = labels[si], labels[sj]
+    keep = (i < n) | (j < n)  # no ghost-ghost pairs
+    i, j, si, sj = i[keep], j[keep], si[keep], sj[keep]
+    dx = xe[si] - xe[sj]
+    return Pairs(
+        i=i,
+        j=j,
+        dx=dx,
+        r=np.abs(dx),
+        pi=parent[i],
+        pj=parent[j],
+        sign_i=sign_v[i],
+        sign_j=sign_v[j],
+        n=n,
+    )
+
+
+def solve_density(
+    x: np.ndarray, m: float, h_guess: np.ndarray, kernel: Kernel, eta: float, boundary
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, Pairs]:
+    """rho, h, Omega and the pair list for sorted x (module docstring).
+
+    Raises
+    ------
+    DensityNotConverged
+        If some h has not converged in ``MAX_ITERATIONS`` iterations.
+    """
+    sigma = kernel.normalisation(1)
+    w0 = float(kernel.shape(np.zeros(1))[0])
+    n = x.size
+    h = h_guess.copy()
+    while True:  # build pairs for h up to MARGIN x h_build; rebuild if h outgrows them
+        h_build = h.copy()
+        pairs = build_pairs(x, h_build, kernel, boundary)
+        i, j, r = pairs.i, pairs.j, pairs.r
+        # density iteration on the fixed pair list (gather: each particle with its own h);
+        # after each pass only the pairs of the particles not yet converged are summed again
+        real_i_mask, real_j_mask = i < n, j < n
+        targets = np.concatenate([i[real_i_mask], j[real_j_mask]])
+        distances = np.concatenate([r[real_i_mask], r[real_j_mask]])
+        active = np.ones(n, dtype=bool)
+        rho, drho_dh = np.empty(n), np.empty(n)
+        low, high = np.zeros(n), np.full(n, np.inf)
+        for _ in range(MAX_ITERATIONS):
+            q = distances / h[targets]
+            w = kernel.shape(q)
+            slope = w + q * kernel.shape_derivative(q)
+            idx = np.flatnonzero(active)
+            h_a = h[idx]
+            rho[idx] = m * sigma / h_a * (w0 + np.bincount(targets, w, n)[idx])
+            drho_dh[idx] = -m * sigma / h_a**2 * (w0 + np.bincount(targets, slope, n)[idx])
+            new, low[idx], high[idx], done = _safeguarded_step(
+                h_a, rho[idx], drho_dh[idx], eta, m, low[idx], high[idx], H_TOLERANCE
+            )
+            h[idx[~done]] = new[~done]
+            active[idx[done]] = False
+            if not active.any():
+                break
+            keep = active[targets]
+            targets, distances = targets[keep], distances[keep]
+        else:
+            raise DensityNotConverged(
+                f"the density iteration did not converge for {int(active.sum())} particle(s) "
+                f"in {MAX_ITERATIONS} iterations"
+            )
+        if np.all(h <= MARGIN * h_build):
+            break
+    omega = 1.0 + h / rho * drho_dh
+    return rho, h, omega, pairs
