@@ -120,7 +120,13 @@ def build_pairs(x: np.ndarray, h: np.ndarray, kernel: Kernel, boundary) -> Pairs
 
 
 def solve_density(
-    x: np.ndarray, m: float, h_guess: np.ndarray, kernel: Kernel, eta: float, boundary
+    x: np.ndarray,
+    m: float,
+    h_guess: np.ndarray,
+    kernel: Kernel,
+    eta: float,
+    boundary,
+    tolerance: float = H_TOLERANCE,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, Pairs]:
     """rho, h, Omega and the pair list for sorted x (module docstring).
 
@@ -154,7 +160,7 @@ def solve_density(
             rho[idx] = m * sigma / h_a * (w0 + np.bincount(targets, w, n)[idx])
             drho_dh[idx] = -m * sigma / h_a**2 * (w0 + np.bincount(targets, slope, n)[idx])
             new, low[idx], high[idx], done = _safeguarded_step(
-                h_a, rho[idx], drho_dh[idx], eta, m, low[idx], high[idx], H_TOLERANCE
+                h_a, rho[idx], drho_dh[idx], eta, m, low[idx], high[idx], tolerance
             )
             h[idx[~done]] = new[~done]
             active[idx[done]] = False

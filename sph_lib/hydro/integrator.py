@@ -71,6 +71,10 @@ class Scheme:
         Reflecting walls or a periodic box.
     courant : float, default 0.3
         Courant factor.
+    h_tolerance : float, default 1e-6
+        Relative change of h at which the density iteration stops. An isothermal gas's
+        energy holds :math:`\sum m c_s^2 \ln\rho`, so a linear mode (kinetic energy ~ A^2)
+        needs a tighter one (the Jeans set-up uses 1e-10).
     """
 
     kernel: Kernel = M4
@@ -82,6 +86,7 @@ class Scheme:
     G: float | None = None
     boundary: Walls | Periodic = field(default_factory=Walls)
     courant: float = 0.3
+    h_tolerance: float = 1e-6
 
 
 @dataclass(frozen=True)
@@ -211,7 +216,9 @@ def derivatives(
     """
     kernel, boundary = scheme.kernel, scheme.boundary
     try:
-        rho, h, omega, pairs = solve_density(x, m, h_guess, kernel, scheme.eta, boundary)
+        rho, h, omega, pairs = solve_density(
+            x, m, h_guess, kernel, scheme.eta, boundary, scheme.h_tolerance
+        )
     except (DensityNotConverged, _SupportTooWide) as error:
         raise SchemeFailure(str(error)) from None
     u_used = u if scheme.eos.evolves_u else None
@@ -221,6 +228,9 @@ def derivatives(
         pairs, m, v, u_used, rho, h, omega, p, c, kernel, scheme.alpha, scheme.beta, scheme.alpha_u
     )
     dvdt, gravity = forces.dvdt, None
+    if boundary.periodic:
+        # pairwise forces cancel exactly in sum; take out what round-off leaves (equal masses)
+        dvdt -= float(np.mean(dvdt))
     if scheme.G is not None:
         gravity = gravity_acceleration(x, m, scheme.G, boundary)
         dvdt = dvdt + gravity
@@ -273,6 +283,7 @@ def _evolve(
     record: Mapping[str, Callable[[Snapshot], float]] | None = None,
     name: str = "evolve",
     ids: np.ndarray | None = None,
+    fixed_dt: float | None = None,
 ) -> Evolution:
     """:func:`evolve` on checked input, with sorted x inside the box."""
     record = dict(record or {})
@@ -308,13 +319,13 @@ def _evolve(
     total, kinetic = _energies(x, v, u, m, state, scheme)
     times, energy, kinetics = [0.0], [total], [kinetic]
     momentum, absolute = [m * np.sum(v)], [m * float(np.sum(np.abs(v)))]
-    recorded: dict[str, list[float]] = {key: [] for key in record}
+    recorded: dict[str, list[np.ndarray]] = {key: [] for key in record}
 
     def measure() -> None:
         if record:
             snap = snapshot(t)
             for key, function in record.items():
-                recorded[key].append(float(function(snap)))
+                recorded[key].append(np.asarray(function(snap), dtype=float))
 
     measure()
     kept = []
@@ -324,7 +335,7 @@ def _evolve(
     dt = 0.0
     for step in range(1, max_steps + 1):
         target = pending[0] if pending else t_end
-        dt = min(state.dt, dt_max)
+        dt = min(state.dt, dt_max) if fixed_dt is None else fixed_dt
         if not math.isfinite(dt):
             raise fail("no time step limits this state (give dt_max)", step, t)
         if t + dt >= target * (1 - 1e-12) or target - (t + dt) < 1e-3 * dt:
@@ -389,7 +400,7 @@ def _evolve(
         momentum=np.asarray(momentum),
         absolute_momentum=np.asarray(absolute),
         snapshots=kept,
-        recorded={key: np.asarray(values) for key, values in recorded.items()},
+        recorded={key: np.array(values) for key, values in recorded.items()},
     )
 
 
@@ -433,7 +444,8 @@ def evolve(
     dt_max : float, optional
         Largest time step (a cap on the Courant and force limits).
     record : dict of str to callable, optional
-        Functions of a :class:`Snapshot` to record at every step (e.g. a mode amplitude).
+        Functions of a :class:`Snapshot` to record at every step (e.g. a mode amplitude); each
+        returns a number or an array of one shape.
 
     Returns
     -------
