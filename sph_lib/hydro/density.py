@@ -20,7 +20,7 @@ with numpy, so the cost per particle per step does not depend on N. They are sea
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -60,6 +60,24 @@ class Pairs:
     sign_i: np.ndarray
     sign_j: np.ndarray
     n: int
+    si: np.ndarray  # the pair's ends in the extended, sorted list
+    sj: np.ndarray
+    ext_parent: np.ndarray  # per extended entry: its particle, the sign and shift of x
+    ext_sign: np.ndarray
+    ext_shift: np.ndarray
+    x_build: np.ndarray  # the positions and smallest h the list was built for
+    h_build_min: float
+
+    def moved_to(self, x: np.ndarray) -> Pairs:
+        """The same pairs with the separations of positions ``x`` (same order and ghosts)."""
+        xe = self.ext_shift + self.ext_sign * x[self.ext_parent]
+        dx = xe[self.si] - xe[self.sj]
+        return replace(self, dx=dx, r=np.abs(dx))
+
+    def still_holds(self, x: np.ndarray, h: np.ndarray, support: float) -> bool:
+        """Every pair within the support of h at x is in the list (see :func:`solve_density`)."""
+        moved = float(np.max(np.abs(x - self.x_build)))
+        return support * float(h.max()) + 2.0 * moved < support * MARGIN * self.h_build_min
 
 
 def pair_list(xs: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -106,6 +124,7 @@ def build_pairs(x: np.ndarray, h: np.ndarray, kernel: Kernel, boundary) -> Pairs
     keep = (i < n) | (j < n)  # no ghost-ghost pairs
     i, j, si, sj = i[keep], j[keep], si[keep], sj[keep]
     dx = xe[si] - xe[sj]
+    shift = xe - sign_v[labels] * x[parent[labels]]
     return Pairs(
         i=i,
         j=j,
@@ -116,6 +135,13 @@ def build_pairs(x: np.ndarray, h: np.ndarray, kernel: Kernel, boundary) -> Pairs
         sign_i=sign_v[i],
         sign_j=sign_v[j],
         n=n,
+        si=si,
+        sj=sj,
+        ext_parent=parent[labels],
+        ext_sign=sign_v[labels],
+        ext_shift=shift,
+        x_build=x.copy(),
+        h_build_min=float(h.min()),
     )
 
 
@@ -127,8 +153,15 @@ def solve_density(
     eta: float,
     boundary,
     tolerance: float = H_TOLERANCE,
+    previous: Pairs | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, Pairs]:
     """rho, h, Omega and the pair list for sorted x (module docstring).
+
+    The list of the previous step (``previous``, same order of the particles) is used again
+    while it still holds every pair within the support: when the largest support plus twice
+    the largest displacement since it was built stays below ``MARGIN`` times the smallest
+    support it was built for (a Verlet list; on a near-uniform lattice it lasts many steps).
+    Pairs beyond the support add exact zeros, so reusing changes no number.
 
     Raises
     ------
@@ -139,9 +172,14 @@ def solve_density(
     w0 = float(kernel.shape(np.zeros(1))[0])
     n = x.size
     h = h_guess.copy()
+    support = kernel.support
+    reuse = previous is not None and previous.still_holds(x, h, support)
     while True:  # build pairs for h up to MARGIN x h_build; rebuild if h outgrows them
-        h_build = h.copy()
-        pairs = build_pairs(x, h_build, kernel, boundary)
+        if reuse:
+            pairs = previous.moved_to(x)
+        else:
+            h_build = h.copy()
+            pairs = build_pairs(x, h_build, kernel, boundary)
         i, j, r = pairs.i, pairs.j, pairs.r
         # density iteration on the fixed pair list (gather: each particle with its own h);
         # after each pass only the pairs of the particles not yet converged are summed again
@@ -173,7 +211,12 @@ def solve_density(
                 f"the density iteration did not converge for {int(active.sum())} particle(s) "
                 f"in {MAX_ITERATIONS} iterations"
             )
-        if np.all(h <= MARGIN * h_build):
+        if reuse:
+            if pairs.still_holds(x, h, support):
+                break
+            reuse = False
+            h = h_guess.copy()
+        elif np.all(h <= MARGIN * h_build):
             break
     omega = 1.0 + h / rho * drho_dh
     return rho, h, omega, pairs

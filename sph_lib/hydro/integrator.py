@@ -73,7 +73,7 @@ class Scheme:
         Courant factor.
     h_tolerance : float, default 1e-6
         Relative change of h at which the density iteration stops. An isothermal gas's
-        energy holds :math:`\sum m c_s^2 \ln\rho`, so a linear mode (kinetic energy ~ A^2)
+        energy holds :math:`\\sum m c_s^2 \\ln\rho`, so a linear mode (kinetic energy ~ A^2)
         needs a tighter one (the Jeans set-up uses 1e-10).
     """
 
@@ -157,6 +157,7 @@ class SPHState:
     dt: float
     pairs: int
     gravity: np.ndarray | None = None
+    pair_list: Any = None  # the pairs, for the next step to reuse
 
 
 @dataclass(frozen=True)
@@ -204,7 +205,13 @@ class SchemeFailure(Exception):
 
 
 def derivatives(
-    x: np.ndarray, v: np.ndarray, u: np.ndarray | None, m: float, h_guess: np.ndarray, scheme
+    x: np.ndarray,
+    v: np.ndarray,
+    u: np.ndarray | None,
+    m: float,
+    h_guess: np.ndarray,
+    scheme,
+    previous: Any = None,
 ) -> SPHState:
     """Density, h, Omega, pressure, the time derivatives and the time step of sorted particles.
 
@@ -215,9 +222,11 @@ def derivatives(
         periodic box.
     """
     kernel, boundary = scheme.kernel, scheme.boundary
+    if _is_dust(scheme):
+        return _dust_derivatives(x, m, scheme)
     try:
         rho, h, omega, pairs = solve_density(
-            x, m, h_guess, kernel, scheme.eta, boundary, scheme.h_tolerance
+            x, m, h_guess, kernel, scheme.eta, boundary, scheme.h_tolerance, previous
         )
     except (DensityNotConverged, _SupportTooWide) as error:
         raise SchemeFailure(str(error)) from None
@@ -249,6 +258,40 @@ def derivatives(
         dt=min(dt_courant, force_time_step(h, dvdt)),
         pairs=int(pairs.i.size),
         gravity=gravity,
+        pair_list=pairs,
+    )
+
+
+def _is_dust(scheme: Scheme) -> bool:
+    """Pressureless and inviscid: no hydrodynamic force at all, only gravity moves it."""
+    eos = scheme.eos
+    return isinstance(eos, Isothermal) and eos.c_s == 0 and scheme.alpha == scheme.beta == 0
+
+
+def _dust_derivatives(x: np.ndarray, m: float, scheme: Scheme) -> SPHState:
+    """Dust: the SPH sums would all vanish, so they are skipped (rho, h, Omega are nan).
+
+    The time step is then set by the caller (``dt``): gravity's field has no length scale, and
+    the h-based limits would stall at a caustic, where h tends to 0.
+    """
+    n = x.size
+    nan = np.full(n, np.nan)
+    zeros = np.zeros(n)
+    if scheme.G is None:
+        gravity = zeros
+    else:
+        gravity = gravity_acceleration(x, m, scheme.G, scheme.boundary)
+    return SPHState(
+        rho=nan,
+        h=nan,
+        omega=nan,
+        p=zeros,
+        c=zeros,
+        dvdt=gravity,
+        dudt=zeros,
+        dt=math.inf,
+        pairs=0,
+        gravity=None if scheme.G is None else gravity,
     )
 
 
@@ -261,7 +304,9 @@ def _energies(
         kinetic = m * float(np.sum(0.5 * v * v))
     else:
         kinetic = m * float(np.sum(0.5 * v * v))
-        total = kinetic + scheme.eos.thermal_energy(m, state.rho, None)
+        total = (
+            kinetic if _is_dust(scheme) else kinetic + scheme.eos.thermal_energy(m, state.rho, None)
+        )
     if scheme.G is not None:
         box = scheme.boundary.box if scheme.boundary.periodic else None
         total += _energy(x, np.full(x.size, m), scheme.G, box)
@@ -337,7 +382,7 @@ def _evolve(
         target = pending[0] if pending else t_end
         dt = min(state.dt, dt_max) if fixed_dt is None else fixed_dt
         if not math.isfinite(dt):
-            raise fail("no time step limits this state (give dt_max)", step, t)
+            raise fail("no time step limits this state (give dt)", step, t)
         if t + dt >= target * (1 - 1e-12) or target - (t + dt) < 1e-3 * dt:
             dt, landed = target - t, True
         else:
@@ -350,8 +395,10 @@ def _evolve(
             x, v_half, ids = x[order], v_half[order], ids[order]
             u_half = u_half[order] if evolves_u else None
             dvdt_old, dudt_old, h_old = state.dvdt[order], state.dudt[order], state.h[order]
+            previous = None
         else:
             dvdt_old, dudt_old, h_old = state.dvdt, state.dudt, state.h
+            previous = state.pair_list
         if not boundary.periodic and (x[0] <= boundary.a or x[-1] >= boundary.b):
             raise fail("a particle left the box", step, t)
         v_pred = v_half + 0.5 * dt * dvdt_old
@@ -362,7 +409,7 @@ def _evolve(
         else:
             u_pred = None
         try:
-            state = derivatives(x, v_pred, u_pred, m, h_old, scheme)
+            state = derivatives(x, v_pred, u_pred, m, h_old, scheme, previous)
         except SchemeFailure as error:
             raise fail(str(error), step, t) from None
         v = v_half + 0.5 * dt * state.dvdt
@@ -416,6 +463,7 @@ def evolve(
     snapshots: Sequence[float] | None = None,
     max_steps: int = 1_000_000,
     dt_max: float | None = None,
+    dt: float | None = None,
     record: Mapping[str, Callable[[Snapshot], float]] | None = None,
 ) -> Evolution:
     """Integrate equal-mass SPH particles to ``t_end`` (module docstring): the one hydro driver.
@@ -443,6 +491,9 @@ def evolve(
         Steps before giving up.
     dt_max : float, optional
         Largest time step (a cap on the Courant and force limits).
+    dt : float, optional
+        A fixed time step instead of the limits (needed for dust: an isothermal gas with
+        c_s = 0 and no viscosity, whose SPH sums are skipped).
     record : dict of str to callable, optional
         Functions of a :class:`Snapshot` to record at every step (e.g. a mode amplitude); each
         returns a number or an array of one shape.
@@ -477,6 +528,7 @@ def evolve(
     t_end = as_bounded_scalar(t_end, "t_end", 0.0, 1e100, open_low=True)
     max_steps = as_count(max_steps, "max_steps", minimum=1)
     dt_max = math.inf if dt_max is None else as_positive_scalar(dt_max, "dt_max")
+    fixed_dt = None if dt is None else as_positive_scalar(dt, "dt")
     order = np.argsort(x, kind="stable")
     x, v = x[order], v[order]
     if scheme.eos.evolves_u:
@@ -512,6 +564,7 @@ def evolve(
         dt_max=dt_max,
         record=record,
         ids=order,
+        fixed_dt=fixed_dt,
     )
 
 

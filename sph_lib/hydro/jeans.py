@@ -49,6 +49,7 @@ __all__ = [
     "jeans_theory",
     "run_cold_collapse",
     "run_jeans",
+    "zeldovich_density",
     "zeldovich_positions",
 ]
 
@@ -256,6 +257,39 @@ def zeldovich_positions(
     return q + _displacement(q, amplitude, box) * math.exp(omega * t)
 
 
+def zeldovich_density(
+    q: Any, t: float, amplitude: float, *, box: Any = (0.0, 1.0), G: float = 1.0, rho0: float = 1.0
+) -> np.ndarray:
+    """The exact density at the sheet q before shell crossing: mass conservation,
+    :math:`\rho = \rho_0 / (\\partial x / \\partial q) = \rho_0 / (1 - A e^{\\omega_0 t}
+    \\cos k (q - a))`.
+
+    Parameters
+    ----------
+    q, t, amplitude, box, G, rho0
+        As in :func:`zeldovich_positions`.
+
+    Returns
+    -------
+    numpy.ndarray
+        rho at the sheets' positions :func:`zeldovich_positions` (inf at a caustic).
+
+    Examples
+    --------
+    >>> float(zeldovich_density([0.0], 0.0, 0.01)[0])  # 1 / (1 - A)
+    1.0101010101010102
+    """
+    q = as_real_array(q, "q")
+    t = as_bounded_scalar(t, "t", 0.0, 1e100)
+    amplitude = as_bounded_scalar(amplitude, "amplitude", 0.0, 1.0, open_low=True)
+    box = as_box(box, "box")
+    rho0 = as_positive_scalar(rho0, "rho0")
+    omega = math.sqrt(4.0 * math.pi * as_positive_scalar(G, "G") * rho0)
+    k = 2.0 * math.pi / (box[1] - box[0])
+    with np.errstate(divide="ignore"):
+        return rho0 / np.abs(1.0 - amplitude * math.exp(omega * t) * np.cos(k * (q - box[0])))
+
+
 def run_jeans(
     k_over_kJ: float,
     n_per_wavelength: int = 128,
@@ -426,8 +460,10 @@ def run_cold_collapse(
 ) -> CollapseRun:
     """The pressureless collapse of one growing mode in the periodic box [0, 1) (module docstring).
 
-    SPH particles with zero pressure and no viscosity (an isothermal gas with c_s = 0), so only
-    self-gravity moves them; they start on the Zel'dovich solution at t = 0.
+    SPH particles with zero pressure and no viscosity (an isothermal gas with c_s = 0: dust),
+    so only self-gravity moves them and the driver skips the SPH sums (the snapshots' rho and
+    h are nan; :func:`zeldovich_density` gives the exact density); they start on the
+    Zel'dovich solution at t = 0.
 
     Parameters
     ----------
@@ -444,9 +480,9 @@ def run_cold_collapse(
     G, rho0 : float, default 1.0
         Gravitational constant and mean density.
     kernel : Kernel or str, default "M4"
-        Smoothing kernel (for the densities only: without pressure it moves nothing).
+        Smoothing kernel (recorded only: without pressure or viscosity it moves nothing).
     eta : float, default 1.2
-        The parameter of h = eta m / rho.
+        The parameter of h = eta m / rho (recorded only).
 
     Returns
     -------
