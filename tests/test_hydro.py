@@ -17,6 +17,47 @@ from sph_lib.riemann import exact_riemann
 
 SOD = ((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
 
+# Sod to t = 0.2 with the defaults (M4, eta 1.2, alpha 1, beta 2, alpha_u 1, C 0.3), recorded
+# from the single-module shock tube before it became a set-up of the hydro driver
+SOD_REFERENCE = {
+    100: dict(
+        rho=0.013705212081079068,
+        v=0.02410466797361654,
+        p=0.01486651304024224,
+        u=0.03666927680314655,
+        steps=146,
+        energy=1.3699730541431516,
+        momentum=0.18091177159658298,
+    ),
+    200: dict(
+        rho=0.007246896279594102,
+        v=0.013512833580674607,
+        p=0.0076193444805697525,
+        u=0.0215109048811844,
+        steps=284,
+        energy=1.3749869597995579,
+        momentum=0.17999834244295562,
+    ),
+    400: dict(
+        rho=0.004139075740780609,
+        v=0.0076117613868653625,
+        p=0.004140690123313643,
+        u=0.012566527115854613,
+        steps=556,
+        energy=1.374993553119112,
+        momentum=0.1799999998070521,
+    ),
+    800: dict(
+        rho=0.00253241596305816,
+        v=0.0032348749660460942,
+        p=0.00238892993664705,
+        u=0.006646417846816995,
+        steps=1094,
+        energy=1.3749968501662881,
+        momentum=0.18000000000000063,
+    ),
+}
+
 
 @functools.cache
 def sod(n_left=400, **kwargs):
@@ -54,6 +95,17 @@ def test_sod_at_t_02_meets_the_issue_targets():
     assert errors["rho"] <= 0.005 and errors["v"] <= 0.008 and errors["p"] <= 0.005
     for name in ("x", "rho", "v", "p", "u", "h"):
         assert np.all(np.isfinite(getattr(run, name)))
+
+
+@pytest.mark.parametrize("n_left", sorted(SOD_REFERENCE))
+def test_sod_through_the_driver_gives_the_recorded_numbers(n_left):
+    run, reference = sod(n_left), SOD_REFERENCE[n_left]
+    errors = l1_errors(run)
+    for name in ("rho", "v", "p", "u"):
+        assert abs(errors[name] - reference[name]) < 1e-10, name
+    assert run.steps == reference["steps"]
+    assert abs(run.energy[-1] - reference["energy"]) < 1e-10
+    assert abs(run.momentum[-1] - reference["momentum"]) < 1e-10
 
 
 def test_l1_errors_fall_with_resolution():

@@ -13,6 +13,17 @@
 from .boundaries import Periodic, Walls
 from .eos import Adiabatic, Isothermal
 from .integrator import Evolution, Scheme, Snapshot, SPHState, derivatives, evolve
+from .jeans import (
+    CollapseRun,
+    JeansRun,
+    fit_frequency,
+    fit_growth_rate,
+    jeans_theory,
+    run_cold_collapse,
+    run_jeans,
+    zeldovich_density,
+    zeldovich_positions,
+)
 from .shocks import (
     BOX,
     MAX_COURANT,
@@ -33,8 +44,10 @@ __all__ = [
     "MAX_DISSIPATION",
     "T_END_MAX",
     "Adiabatic",
+    "CollapseRun",
     "Evolution",
     "Isothermal",
+    "JeansRun",
     "Periodic",
     "SPHState",
     "Scheme",
@@ -45,8 +58,15 @@ __all__ = [
     "courant_time_step",
     "derivatives",
     "evolve",
+    "fit_frequency",
+    "fit_growth_rate",
+    "jeans_theory",
     "l1_errors",
+    "run_cold_collapse",
+    "run_jeans",
     "run_shock_tube",
     "shock_tube_particles",
     "sph_derivatives",
+    "zeldovich_density",
+    "zeldovich_positions",
 ]
