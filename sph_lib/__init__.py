@@ -16,8 +16,12 @@ the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`, :data:`GAUSSIAN`, disor
 particles (:func:`jittered_positions`, :func:`random_positions`) and per-particle smoothing
 lengths (:func:`adaptive_smoothing_lengths`), the SPH estimate of any field and of its
 gradient (:func:`interpolate`, :func:`gradient`, :func:`equal_mass_positions`). Lesson 10
-moves the particles: :func:`run_shock_tube` (SPH hydrodynamics, :mod:`sph_lib.hydro`) against
-:func:`exact_riemann` (the exact Riemann solver, :mod:`sph_lib.riemann`).
+moves the particles: :func:`run_shock_tube` (SPH hydrodynamics, :mod:`sph_lib.hydro`, one
+driver :func:`evolve` for every set-up) against :func:`exact_riemann` (the exact Riemann
+solver, :mod:`sph_lib.riemann`). Self-gravity: :func:`self_gravity` and
+:func:`gravitational_energy` (:mod:`sph_lib.gravity`, sheets in 1D), the Jeans instability
+(:func:`run_jeans`) and the cold collapse (:func:`run_cold_collapse` against
+:func:`zeldovich_positions`).
 """
 
 from .adaptive import AdaptiveSmoothing, adaptive_smoothing_lengths, newton_update
@@ -33,7 +37,20 @@ from .density import (
     smoothed_top_hat,
     sweep_eta,
 )
-from .hydro import ShockTubeRun, l1_errors, run_shock_tube
+from .gravity import gravitational_energy, self_gravity
+from .hydro import (
+    CollapseRun,
+    JeansRun,
+    L1Errors,
+    ShockTubeRun,
+    evolve,
+    l1_errors,
+    run_cold_collapse,
+    run_jeans,
+    run_shock_tube,
+    zeldovich_density,
+    zeldovich_positions,
+)
 from .interpolation import CORRECTIONS, GRADIENT_FORMS, gradient, interpolate
 from .io import read_results, write_results
 from .kernels import (
@@ -59,7 +76,7 @@ from .particles import (
     uniform_positions,
 )
 from .plotting import OKABE_ITO, plot_density_sweep, plot_shock_tube, use_course_style
-from .riemann import RiemannSolution, exact_riemann
+from .riemann import RiemannSolution, StarState, exact_riemann
 
 __version__ = "0.1.0"
 
@@ -75,11 +92,15 @@ __all__ = [
     "OKABE_ITO",
     "WENDLAND_C2",
     "AdaptiveSmoothing",
+    "CollapseRun",
     "DensitySweep",
     "EdgeZone",
+    "JeansRun",
     "Kernel",
+    "L1Errors",
     "RiemannSolution",
     "ShockTubeRun",
+    "StarState",
     "__version__",
     "adaptive_smoothing_lengths",
     "cubic_spline",
@@ -87,11 +108,13 @@ __all__ = [
     "density_bruteforce",
     "edge_zone",
     "equal_mass_positions",
+    "evolve",
     "exact_riemann",
     "find_neighbours",
     "get_kernel",
     "ghost_positions",
     "gradient",
+    "gravitational_energy",
     "interpolate",
     "jittered_positions",
     "kernel_width",
@@ -104,7 +127,10 @@ __all__ = [
     "plot_shock_tube",
     "random_positions",
     "read_results",
+    "run_cold_collapse",
+    "run_jeans",
     "run_shock_tube",
+    "self_gravity",
     "shepard_density",
     "smoothed_top_hat",
     "smoothing_length",
@@ -112,4 +138,6 @@ __all__ = [
     "uniform_positions",
     "use_course_style",
     "write_results",
+    "zeldovich_density",
+    "zeldovich_positions",
 ]

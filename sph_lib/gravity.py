@@ -142,8 +142,14 @@ def direct_self_gravity(x: Any, *, m: Any = 1.0, G: float = 1.0, box: Any = None
 
     Parameters
     ----------
-    x, m, G, box
-        As in :func:`self_gravity`.
+    x : array_like
+        Positions, any order; inside ``box`` when it is given.
+    m : float or array_like, default 1.0
+        One mass for all, or one per particle; >= 0.
+    G : float, default 1.0
+        The gravitational constant, > 0.
+    box : tuple of float, optional
+        ``(a, b)``: a periodic box with the mean density subtracted; ``None``: isolated.
 
     Returns
     -------
@@ -167,8 +173,14 @@ def gravitational_energy(x: Any, *, m: Any = 1.0, G: float = 1.0, box: Any = Non
 
     Parameters
     ----------
-    x, m, G, box
-        As in :func:`self_gravity`.
+    x : array_like
+        Positions, any order; inside ``box`` when it is given.
+    m : float or array_like, default 1.0
+        One mass for all, or one per particle; >= 0.
+    G : float, default 1.0
+        The gravitational constant, > 0.
+    box : tuple of float, optional
+        ``(a, b)``: a periodic box with the mean density subtracted; ``None``: isolated.
 
     Returns
     -------
@@ -204,7 +216,24 @@ def _energy(x: np.ndarray, m: np.ndarray, G: float, box: tuple[float, float] | N
 
 
 def direct_gravitational_energy(x: Any, *, m: Any = 1.0, G: float = 1.0, box: Any = None) -> float:
-    """:func:`gravitational_energy` by the direct O(N^2) sum over pairs (the reference)."""
+    """:func:`gravitational_energy` by the direct O(N^2) sum over pairs (the reference).
+
+    Parameters
+    ----------
+    x : array_like
+        Positions, any order; inside ``box`` when it is given.
+    m : float or array_like, default 1.0
+        One mass for all, or one per particle; >= 0.
+    G : float, default 1.0
+        The gravitational constant, > 0.
+    box : tuple of float, optional
+        ``(a, b)``: a periodic box with the mean density subtracted; ``None``: isolated.
+
+    Returns
+    -------
+    float
+        :math:`\\pi G \\sum_i \\sum_j m_i m_j (|d_{ij}| - d_{ij}^2 / L)`.
+    """
     x, masses, G, box = _checked(x, m, G, box)
     d = np.abs(x[:, None] - x[None, :])
     pair = d if box is None else d - d * d / (box[1] - box[0])

@@ -168,7 +168,7 @@ def _edge_inset(ax: Axes, sweep: DensitySweep, width: float) -> None:
 
 SHOCK_TUBE_PANELS = (
     ("rho", "rho", "density $\\rho$"),
-    ("v", "u", "velocity $v$"),
+    ("v", "v", "velocity $v$"),
     ("p", "p", "pressure $P$"),
     ("u", "thermal_energy", "thermal energy $u$"),
 )
@@ -207,7 +207,7 @@ def plot_shock_tube(
     """
     from matplotlib.axes import Axes
 
-    from .hydro import _checked_snapshot
+    from .hydro.shocks import _checked_snapshot
     from .riemann import exact_riemann
 
     snap = _checked_snapshot(run, particles)
@@ -223,7 +223,7 @@ def plot_shock_tube(
         _, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True, layout="constrained")
     axes = np.asarray(axes).ravel()
     grid = np.linspace(-0.5, 0.5, 2001)
-    exact = exact_riemann(grid, snap.t, run.left, run.right, run.gamma)
+    exact = exact_riemann(grid, snap.t, run.left, run.right, gamma=run.gamma)
     for ax, (field, attribute, name) in zip(axes, SHOCK_TUBE_PANELS, strict=True):
         ax.plot(grid, getattr(exact, attribute), color=OKABE_ITO[7], lw=1.5, label="exact")
         ax.plot(

@@ -1,14 +1,14 @@
 """The exact Riemann solver for an ideal gas (Toro 2009, *Riemann Solvers and Numerical Methods
 for Fluid Dynamics*, chapter 4).
 
-Two constant states, ``left = (rho_L, u_L, p_L)`` for x < x0 and ``right = (rho_R, u_R, p_R)``
+Two constant states, ``left = (rho_L, v_L, p_L)`` for x < x0 and ``right = (rho_R, v_R, p_R)``
 for x > x0, meet at t = 0. The solution is self-similar in xi = (x - x0) / t: a left wave
 (shock or rarefaction), a contact, a right wave. The star pressure p* between them is the
 root of the pressure function (Toro eq. 4.5)
 
 .. math::
 
-    f(p) = f_L(p; W_L) + f_R(p; W_R) + (u_R - u_L) = 0,
+    f(p) = f_L(p; W_L) + f_R(p; W_R) + (v_R - v_L) = 0,
 
     f_K(p) = \\begin{cases}
         (p - p_K) \\sqrt{A_K / (p + B_K)} & p > p_K \\text{ (shock)}, \\\\
@@ -19,14 +19,14 @@ root of the pressure function (Toro eq. 4.5)
 with :math:`A_K = 2 / ((\\gamma + 1) \\rho_K)`, :math:`B_K = p_K (\\gamma - 1)/(\\gamma + 1)`
 and :math:`c_K = \\sqrt{\\gamma p_K / \\rho_K}` (Toro eqs. 4.6, 4.7). It is found by
 Newton-Raphson from the two-rarefaction guess (Toro eq. 4.46); then
-:math:`u^* = \\tfrac12 (u_L + u_R) + \\tfrac12 [f_R(p^*) - f_L(p^*)]` (eq. 4.9).
-Vacuum is generated when :math:`2 (c_L + c_R) / (\\gamma - 1) \\le u_R - u_L` (eq. 4.40):
+:math:`v^* = \\tfrac12 (v_L + v_R) + \\tfrac12 [f_R(p^*) - f_L(p^*)]` (eq. 4.9).
+Vacuum is generated when :math:`2 (c_L + c_R) / (\\gamma - 1) \\le v_R - v_L` (eq. 4.40):
 then there is no star state and :func:`exact_riemann` raises ``ValueError``. It does so too
 when p* falls below ``NEAR_VACUUM`` = 1e-12 times the smaller initial pressure, where the star
 densities would lose their digits. Newton starts from the smaller of the two-rarefaction guess
 (computed in logarithms) and an upper bound of p* from the shock branches, and never drops p
 by more than a factor of ten in one step, so it converges over the whole accepted range
-(rho and p in [1e-30, 1e30], :math:`|u| \\le` 1e30, gamma in [1 + 1e-6, 10]; a property test).
+(rho and p in [1e-30, 1e30], :math:`|v| \\le` 1e30, gamma in [1 + 1e-6, 10]; a property test).
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ from ._validation import (
     as_state,
 )
 
-__all__ = ["RiemannSolution", "exact_riemann", "pressure_function", "star_state"]
+__all__ = ["RiemannSolution", "StarState", "exact_riemann", "pressure_function", "star_state"]
 
 State = tuple[float, float, float]
 
@@ -55,7 +55,7 @@ NEAR_VACUUM = 1e-12
 states are refused as (nearly) vacuum generating, since rho* and c* would lose their digits."""
 
 
-def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float, float]:
+def pressure_function(p: float, state: State, *, gamma: float = 1.4) -> tuple[float, float]:
     """:math:`f_K(p)` and :math:`f_K'(p)` for one side (Toro eqs. 4.6, 4.7, 4.37).
 
     Parameters
@@ -63,7 +63,7 @@ def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float
     p : float
         Trial star pressure, > 0.
     state : tuple of float
-        (rho_K, u_K, p_K) of the side.
+        (rho_K, v_K, p_K) of the side.
     gamma : float, default 1.4
         Ratio of specific heats.
 
@@ -92,15 +92,39 @@ def pressure_function(p: float, state: State, gamma: float = 1.4) -> tuple[float
     return value, ratio ** (-(gamma + 1.0) / (2.0 * gamma)) / (rho_k * c_k)
 
 
-def star_state(
-    left: Any, right: Any, gamma: float = 1.4, *, tolerance: float = 1e-12
-) -> tuple[float, float, int]:
+@dataclass(frozen=True)
+class StarState:
+    """Result of :func:`star_state`: the state between the two waves.
+
+    Parameters
+    ----------
+    p_star : float
+        The star pressure.
+    v_star : float
+        The star velocity (the contact's speed).
+    iterations : int
+        Newton-Raphson iterations made.
+
+    Notes
+    -----
+    Unpacks as ``p_star, v_star, iterations = star_state(...)``.
+    """
+
+    p_star: float
+    v_star: float
+    iterations: int
+
+    def __iter__(self):
+        return iter((self.p_star, self.v_star, self.iterations))
+
+
+def star_state(left: Any, right: Any, *, gamma: float = 1.4, tolerance: float = 1e-12) -> StarState:
     """The star pressure and velocity by Newton-Raphson on f(p) = 0 (Toro sec. 4.3.2).
 
     Parameters
     ----------
     left, right : tuple of float
-        (rho, u, p) on each side; rho > 0, p > 0.
+        (rho, v, p) on each side; rho > 0, p > 0.
     gamma : float, default 1.4
         Ratio of specific heats, > 1.
     tolerance : float, default 1e-12
@@ -108,38 +132,41 @@ def star_state(
 
     Returns
     -------
-    tuple
-        (p_star, u_star, iterations).
+    StarState
+        The star pressure and velocity and the iterations made.
 
     Raises
     ------
     ValueError
         On bad states, gamma or tolerance (in [1e-15, 0.1]), or if the states generate vacuum
         (eq. 4.40) or a star pressure below ``NEAR_VACUUM`` times the smaller pressure.
+    RuntimeError
+        If Newton-Raphson for the star pressure does not converge (never seen: f is monotone
+        and concave).
 
     Examples
     --------
-    >>> p, u, _ = star_state((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))   # Sod, Toro Table 4.3
-    >>> round(p, 5), round(u, 5)
+    >>> star = star_state((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))   # Sod, Toro Table 4.3
+    >>> round(star.p_star, 5), round(star.v_star, 5)
     (0.30313, 0.92745)
     """
     left, right, gamma = as_state(left, "left"), as_state(right, "right"), as_gamma(gamma)
     tolerance = as_bounded_scalar(tolerance, "tolerance", 1e-15, 0.1)
-    return _star_state(left, right, gamma, tolerance)
+    return StarState(*_star_state(left, right, gamma, tolerance))
 
 
 def _star_state(
     left: State, right: State, gamma: float, tolerance: float = 1e-12
 ) -> tuple[float, float, int]:
     """:func:`star_state` for checked states."""
-    (rho_l, u_l, p_l), (rho_r, u_r, p_r) = left, right
+    (rho_l, v_l, p_l), (rho_r, v_r, p_r) = left, right
     c_l, c_r = math.sqrt(gamma * p_l / rho_l), math.sqrt(gamma * p_r / rho_r)
-    du = u_r - u_l
+    du = v_r - v_l
     critical = 2.0 * (c_l + c_r) / (gamma - 1.0)
     if critical <= du:
         raise ValueError(
             f"left, right: these states generate vacuum (Toro eq. 4.40): "
-            f"2 (c_L + c_R) / (gamma - 1) = {critical:.6g} <= u_R - u_L = {du:.6g}; "
+            f"2 (c_L + c_R) / (gamma - 1) = {critical:.6g} <= v_R - v_L = {du:.6g}; "
             f"there is no star state"
         )
     # two-rarefaction guess (Toro eq. 4.46): exact when both waves are rarefactions, and an
@@ -162,8 +189,8 @@ def _star_state(
     p = math.exp(min(log_p, math.log(ceiling)))
     p = max(p, 1e-14 * max(p_l, p_r))
     for iterations in range(1, 101):  # noqa: B007 - returned below
-        f_l, df_l = pressure_function(p, left, gamma)
-        f_r, df_r = pressure_function(p, right, gamma)
+        f_l, df_l = pressure_function(p, left, gamma=gamma)
+        f_r, df_r = pressure_function(p, right, gamma=gamma)
         new = p - (f_l + f_r + du) / (df_l + df_r)
         # keep the pressure positive (near-vacuum middle states): at most a tenfold drop
         new = max(new, 0.1 * p)
@@ -172,12 +199,13 @@ def _star_state(
         if change < tolerance:
             break
     else:  # pragma: no cover - f is monotone and concave: Newton always converges
-        raise ValueError(
-            "left, right: Newton-Raphson for the star pressure did not converge in 100 iterations"
+        raise RuntimeError(
+            f"star_state: Newton-Raphson for the star pressure did not converge in 100 "
+            f"iterations (left = {left}, right = {right}, gamma = {gamma!r}, last p = {p!r})"
         )
-    f_l, _ = pressure_function(p, left, gamma)
-    f_r, _ = pressure_function(p, right, gamma)
-    return p, 0.5 * (u_l + u_r) + 0.5 * (f_r - f_l), iterations
+    f_l, _ = pressure_function(p, left, gamma=gamma)
+    f_r, _ = pressure_function(p, right, gamma=gamma)
+    return p, 0.5 * (v_l + v_r) + 0.5 * (f_r - f_l), iterations
 
 
 @dataclass(frozen=True)
@@ -192,13 +220,13 @@ class RiemannSolution:
         The time.
     rho : numpy.ndarray
         Density at x.
-    u : numpy.ndarray
+    v : numpy.ndarray
         Velocity at x.
     p : numpy.ndarray
         Pressure at x.
     p_star : float
         Pressure between the two waves.
-    u_star : float
+    v_star : float
         Velocity between the two waves (the contact's speed).
     rho_star_left : float
         Density left of the contact.
@@ -218,10 +246,10 @@ class RiemannSolution:
     x: np.ndarray
     t: float
     rho: np.ndarray
-    u: np.ndarray
+    v: np.ndarray
     p: np.ndarray
     p_star: float
-    u_star: float
+    v_star: float
     rho_star_left: float
     rho_star_right: float
     left_wave: str
@@ -245,22 +273,22 @@ def _star_density(rho_k: float, p_k: float, p_star: float, gamma: float) -> floa
 
 
 def _wave_speeds(
-    state: State, sign: float, p_star: float, u_star: float, rho_star: float, gamma: float
+    state: State, sign: float, p_star: float, v_star: float, rho_star: float, gamma: float
 ) -> tuple[float, float]:
     """(head, tail) speeds of one wave; sign = -1 for the left wave, +1 for the right."""
-    rho_k, u_k, p_k = state
+    rho_k, v_k, p_k = state
     c_k = math.sqrt(gamma * p_k / rho_k)
     if p_star > p_k:  # shock speed (Toro eqs. 4.52, 4.59)
-        s = u_k + sign * c_k * math.sqrt(
+        s = v_k + sign * c_k * math.sqrt(
             (gamma + 1.0) / (2.0 * gamma) * p_star / p_k + (gamma - 1.0) / (2.0 * gamma)
         )
         return s, s
     c_star = math.sqrt(gamma * p_star / rho_star)
-    return u_k + sign * c_k, u_star + sign * c_star  # eqs. 4.55, 4.62
+    return v_k + sign * c_k, v_star + sign * c_star  # eqs. 4.55, 4.62
 
 
 def exact_riemann(
-    x: Any, t: float, left: Any, right: Any, gamma: float = 1.4, x0: float = 0.0
+    x: Any, t: float, left: Any, right: Any, *, gamma: float = 1.4, x0: float = 0.0
 ) -> RiemannSolution:
     """The exact solution of the Riemann problem for an ideal gas (Toro, chapter 4).
 
@@ -271,7 +299,7 @@ def exact_riemann(
     t : float
         Time, >= 0 (at t = 0 the initial states are returned).
     left, right : tuple of float
-        (rho, u, p) left and right of ``x0``; rho > 0, p > 0.
+        (rho, v, p) left and right of ``x0``; rho > 0, p > 0.
     gamma : float, default 1.4
         Ratio of specific heats, > 1.
     x0 : float, default 0.0
@@ -302,19 +330,19 @@ def exact_riemann(
     x0 = as_bounded_scalar(x0, "x0", -POSITION_MAX, POSITION_MAX)
     x = as_positions(x, "x", minimum=1)
 
-    p_star, u_star, _ = _star_state(left, right, gamma)
+    p_star, v_star, _ = _star_state(left, right, gamma)
     rho_sl = _star_density(left[0], left[2], p_star, gamma)
     rho_sr = _star_density(right[0], right[2], p_star, gamma)
-    left_head, left_tail = _wave_speeds(left, -1.0, p_star, u_star, rho_sl, gamma)
-    right_head, right_tail = _wave_speeds(right, 1.0, p_star, u_star, rho_sr, gamma)
+    left_head, left_tail = _wave_speeds(left, -1.0, p_star, v_star, rho_sl, gamma)
+    right_head, right_tail = _wave_speeds(right, 1.0, p_star, v_star, rho_sr, gamma)
     speeds = {
         "left_head": left_head,
         "left_tail": left_tail,
-        "contact": u_star,
+        "contact": v_star,
         "right_tail": right_tail,
         "right_head": right_head,
     }
-    rho, u, p = (np.empty_like(x) for _ in range(3))
+    rho, v, p = (np.empty_like(x) for _ in range(3))
     if t == 0.0:
         xi = np.where(x < x0, -np.inf, np.inf)
     else:
@@ -322,29 +350,29 @@ def exact_riemann(
             xi = (x - x0) / t
     g1, g2 = (gamma - 1.0) / (gamma + 1.0), 2.0 / (gamma + 1.0)
     for side, state, rho_s, head, tail, sign in (
-        (xi < u_star, left, rho_sl, left_head, left_tail, -1.0),
-        (xi >= u_star, right, rho_sr, right_head, right_tail, 1.0),
+        (xi < v_star, left, rho_sl, left_head, left_tail, -1.0),
+        (xi >= v_star, right, rho_sr, right_head, right_tail, 1.0),
     ):
-        rho_k, u_k, p_k = state
+        rho_k, v_k, p_k = state
         c_k = math.sqrt(gamma * p_k / rho_k)
         outside = side & (sign * (xi - head) >= 0)  # not reached by the wave yet
         star = side & (sign * (xi - tail) < 0)
         fan = side & ~outside & ~star  # inside a rarefaction (empty for a shock)
-        rho[outside], u[outside], p[outside] = rho_k, u_k, p_k
-        rho[star], u[star], p[star] = rho_s, u_star, p_star
+        rho[outside], v[outside], p[outside] = rho_k, v_k, p_k
+        rho[star], v[star], p[star] = rho_s, v_star, p_star
         # Toro eqs. 4.56 (left fan) and 4.63 (right fan)
-        base = g2 - sign * g1 / c_k * (u_k - xi[fan])
+        base = g2 - sign * g1 / c_k * (v_k - xi[fan])
         rho[fan] = rho_k * base ** (2.0 / (gamma - 1.0))
-        u[fan] = g2 * (-sign * c_k + 0.5 * (gamma - 1.0) * u_k + xi[fan])
+        v[fan] = g2 * (-sign * c_k + 0.5 * (gamma - 1.0) * v_k + xi[fan])
         p[fan] = p_k * base ** (2.0 * gamma / (gamma - 1.0))
     return RiemannSolution(
         x=x,
         t=t,
         rho=rho,
-        u=u,
+        v=v,
         p=p,
         p_star=p_star,
-        u_star=u_star,
+        v_star=v_star,
         rho_star_left=rho_sl,
         rho_star_right=rho_sr,
         left_wave="shock" if p_star > left[2] else "rarefaction",

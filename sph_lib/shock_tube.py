@@ -82,9 +82,9 @@ def write_shock_tube(path: str | Path, run: ShockTubeRun) -> Path:
         ``path``.
     """
     final = run.final
-    exact = exact_riemann(final.x, final.t, run.left, run.right, run.gamma)
+    exact = exact_riemann(final.x, final.t, run.left, run.right, gamma=run.gamma)
     columns = np.column_stack(
-        [final.x, final.rho, final.v, final.p, final.u, final.h, exact.rho, exact.u, exact.p]
+        [final.x, final.rho, final.v, final.p, final.u, final.h, exact.rho, exact.v, exact.p]
     )
     settings = ", ".join(f"{k} = {v}" for k, v in run.settings.items())
     header = "\n".join(

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from sph_lib import KERNELS
 from sph_lib.hydro import (
     MAX_COURANT,
     l1_errors,
@@ -66,17 +67,17 @@ def sod(n_left=400, **kwargs):
 
 def _contact_blip(run):
     """Largest |P - P*| / P* within 0.03 of the contact."""
-    exact = exact_riemann(run.x, run.final.t, run.left, run.right, run.gamma)
-    near = np.abs(run.x - exact.u_star * run.final.t) < 0.03
+    exact = exact_riemann(run.x, run.final.t, run.left, run.right, gamma=run.gamma)
+    near = np.abs(run.x - exact.v_star * run.final.t) < 0.03
     return float(np.max(np.abs(run.p[near] - exact.p_star)) / exact.p_star)
 
 
 def _post_shock_ripple(run):
     """rms of v - v_exact between the contact and the shock (0.03 clear of both)."""
-    exact = exact_riemann(run.x, run.final.t, run.left, run.right, run.gamma)
+    exact = exact_riemann(run.x, run.final.t, run.left, run.right, gamma=run.gamma)
     t = run.final.t
-    between = (run.x > exact.u_star * t + 0.03) & (run.x < exact.speeds["right_head"] * t - 0.02)
-    return float(np.sqrt(np.mean((run.v[between] - exact.u[between]) ** 2)))
+    between = (run.x > exact.v_star * t + 0.03) & (run.x < exact.speeds["right_head"] * t - 0.02)
+    return float(np.sqrt(np.mean((run.v[between] - exact.v[between]) ** 2)))
 
 
 def test_setup_equal_masses_spacing_ratio_is_density_ratio():
@@ -247,7 +248,58 @@ def test_l1_errors_checks_run_and_window():
         l1_errors(None)
     with pytest.raises(ValueError, match=r"particles must be a snapshot of the run"):
         l1_errors(run, particles=run)
-    with pytest.raises(ValueError, match=r"window \(0.6, 0.7\) holds no particle"):
+    with pytest.raises(ValueError, match=r"window \(0.6, 0.7\) reaches where waves reflected"):
         l1_errors(run, window=(0.6, 0.7))
+    with pytest.raises(ValueError, match=r"window \(0.1, 0.15\) holds 2 particle\(s\): need >= 10"):
+        l1_errors(run, window=(0.1, 0.15))
     with pytest.raises(ValueError, match=r"window must be two numbers"):
         l1_errors(run, window=0.4)
+
+
+def test_l1_errors_refuses_a_window_that_reflected_waves_have_reached():
+    # Sod's shock reaches the right wall at t = 0.285 and comes back: by t = 0.35 the window
+    # (-0.4, 0.4) is no longer clean, the left part still is
+    run = sod(100, t_end=0.35)
+    with pytest.raises(ValueError, match=r"window \(-0.4, 0.4\) reaches where waves reflected"):
+        l1_errors(run)
+    assert l1_errors(run, window=(-0.4, 0.0)).count >= 10
+    # a moving left state starts a wave at the wall at once
+    moving = run_shock_tube((1.0, 0.5, 1.0), (0.125, 0.0, 0.1), n_left=100, t_end=0.1)
+    with pytest.raises(ValueError, match=r"window"):
+        l1_errors(moving, window=(-0.45, 0.2))
+    errors = l1_errors(sod(100))
+    assert errors.window == (-0.4, 0.4) and errors["rho"] == errors.rho
+
+
+@pytest.mark.parametrize("kernel", sorted(KERNELS))
+def test_every_kernel_runs_sod_to_t_02(kernel):
+    minimum = 8 * 2 * math.ceil(2 * KERNELS[kernel].support * 1.2)  # two diameters on the right
+    run = run_shock_tube(*SOD, n_left=minimum, kernel=kernel)
+    assert run.final.t == 0.2 and run.energy_error < 1e-3
+    assert l1_errors(run).rho < 0.03
+
+
+def test_gaussian_kernel_converges_at_eta_1():
+    # the bare Newton step used to oscillate here (the truncated Gaussian's density jumps
+    # when a neighbour crosses 3h); the safeguarded one bisects inside a bracket
+    run = run_shock_tube(*SOD, n_left=100, kernel="Gaussian", eta=1.0)
+    assert run.final.t == 0.2 and run.energy_error < 1e-3
+
+
+def test_a_failure_of_the_scheme_names_kernel_eta_step_and_t(monkeypatch):
+    from sph_lib.hydro import density
+
+    monkeypatch.setattr(density, "MAX_ITERATIONS", 1)
+    with pytest.raises(
+        RuntimeError,
+        match=r"run_shock_tube \(M4 kernel, eta = 1.2\): the "
+        r"density iteration did not converge .* at step 0, t = 0",
+    ):
+        run_shock_tube(*SOD, n_left=100)
+
+
+def test_options_after_the_states_are_keyword_only():
+    with pytest.raises(TypeError):
+        run_shock_tube(*SOD, 100)
+    with pytest.raises(TypeError):
+        shock_tube_particles(*SOD, 100)

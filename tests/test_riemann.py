@@ -27,8 +27,8 @@ TORO_TESTS = [
 
 @pytest.mark.parametrize(("left", "right", "expected"), TORO_TESTS)
 def test_star_states_match_toro(left, right, expected):
-    sol = exact_riemann([0.0], 0.1, left, right, GAMMA)
-    got = (sol.p_star, sol.u_star, sol.rho_star_left, sol.rho_star_right)
+    sol = exact_riemann([0.0], 0.1, left, right, gamma=GAMMA)
+    got = (sol.p_star, sol.v_star, sol.rho_star_left, sol.rho_star_right)
     for value, printed in zip(got, expected, strict=True):
         # agree with Toro's table to the last digit it prints (test 5's inputs are themselves
         # rounded to 6 figures, which moves u* by 2.4 units of its last digit: allow 3 there)
@@ -37,43 +37,43 @@ def test_star_states_match_toro(left, right, expected):
         assert abs(value - float(printed)) <= allowed
 
 
-def _rankine_hugoniot(rho_a, u_a, p_a, rho_b, u_b, p_b, s):
+def _rankine_hugoniot(rho_a, v_a, p_a, rho_b, v_b, p_b, s):
     """Mass, momentum and energy fluxes across a discontinuity moving at s: all zero."""
 
-    def flux(rho, u, p):
-        e = p / (GAMMA - 1) + 0.5 * rho * u * u
-        return np.array([rho * (u - s), rho * u * (u - s) + p, e * (u - s) + p * u])
+    def flux(rho, v, p):
+        e = p / (GAMMA - 1) + 0.5 * rho * v * v
+        return np.array([rho * (v - s), rho * v * (v - s) + p, e * (v - s) + p * v])
 
-    return flux(rho_a, u_a, p_a) - flux(rho_b, u_b, p_b)
+    return flux(rho_a, v_a, p_a) - flux(rho_b, v_b, p_b)
 
 
 @pytest.mark.parametrize(("left", "right", "_"), TORO_TESTS)
 def test_shocks_satisfy_rankine_hugoniot_and_rarefactions_are_isentropic(left, right, _):
-    sol = exact_riemann([0.0], 1.0, left, right, GAMMA)
+    sol = exact_riemann([0.0], 1.0, left, right, gamma=GAMMA)
     for side, state, rho_star, wave in (
         ("left", left, sol.rho_star_left, sol.left_wave),
         ("right", right, sol.rho_star_right, sol.right_wave),
     ):
-        rho, u, p = state
+        rho, v, p = state
         if wave == "shock":
             s = sol.speeds[f"{side}_head"]
-            jump = _rankine_hugoniot(rho, u, p, rho_star, sol.u_star, sol.p_star, s)
-            scale = np.abs(_rankine_hugoniot(rho, u, p, 0, 0, 0, s)) + 1.0
+            jump = _rankine_hugoniot(rho, v, p, rho_star, sol.v_star, sol.p_star, s)
+            scale = np.abs(_rankine_hugoniot(rho, v, p, 0, 0, 0, s)) + 1.0
             assert np.all(np.abs(jump) < 1e-10 * scale)
         else:
             # the entropy p / rho^gamma is unchanged through a rarefaction
             assert sol.p_star / rho_star**GAMMA == pytest.approx(p / rho**GAMMA, rel=1e-12)
-            # and the Riemann invariant u +- 2c/(gamma-1) carried across it
+            # and the Riemann invariant v +- 2c/(gamma-1) carried across it
             sign = 1.0 if side == "left" else -1.0
             c, c_star = math.sqrt(GAMMA * p / rho), math.sqrt(GAMMA * sol.p_star / rho_star)
-            assert sol.u_star + sign * 2 * c_star / (GAMMA - 1) == pytest.approx(
-                u + sign * 2 * c / (GAMMA - 1), rel=1e-12, abs=1e-12
+            assert sol.v_star + sign * 2 * c_star / (GAMMA - 1) == pytest.approx(
+                v + sign * 2 * c / (GAMMA - 1), rel=1e-12, abs=1e-12
             )
 
 
 def test_sod_profile_is_continuous_through_the_fan_and_has_the_right_plateaus():
     x = np.linspace(-0.5, 0.5, 20001)
-    sol = exact_riemann(x, 0.2, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA)
+    sol = exact_riemann(x, 0.2, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1), gamma=GAMMA)
     fan = (x > sol.speeds["left_head"] * 0.2) & (x < sol.speeds["left_tail"] * 0.2)
     assert fan.sum() > 1000
     # inside the fan everything is continuous (steps of one grid spacing are tiny)
@@ -82,7 +82,7 @@ def test_sod_profile_is_continuous_through_the_fan_and_has_the_right_plateaus():
     assert sol.rho[fan][0] == pytest.approx(1.0, abs=2e-3)
     assert sol.rho[fan][-1] == pytest.approx(sol.rho_star_left, abs=2e-3)
     # pressure and velocity are continuous across the contact, density is not
-    contact = np.searchsorted(x, sol.u_star * 0.2)
+    contact = np.searchsorted(x, sol.v_star * 0.2)
     assert sol.p[contact - 2] == pytest.approx(sol.p[contact + 2]) == pytest.approx(sol.p_star)
     assert sol.rho[contact - 2] - sol.rho[contact + 2] == pytest.approx(0.42632 - 0.26557, abs=1e-5)
     assert sol.left_wave == "rarefaction" and sol.right_wave == "shock"
@@ -96,7 +96,7 @@ def test_time_zero_gives_the_initial_states_and_mirror_symmetry_holds():
     x = np.linspace(-0.4, 0.4, 81)
     a = exact_riemann(x, 0.2, (1.0, 0.3, 1.0), (0.125, -0.1, 0.1))
     b = exact_riemann(-x, 0.2, (0.125, 0.1, 0.1), (1.0, -0.3, 1.0))
-    assert np.allclose(a.rho, b.rho) and np.allclose(a.p, b.p) and np.allclose(a.u, -b.u)
+    assert np.allclose(a.rho, b.rho) and np.allclose(a.p, b.p) and np.allclose(a.v, -b.v)
 
 
 def test_newton_derivative_matches_a_finite_difference():
@@ -112,11 +112,13 @@ def test_newton_derivative_matches_a_finite_difference():
 
 def test_near_vacuum_is_solved_and_vacuum_is_a_clear_error():
     # strong double rarefaction: the middle is almost empty but not quite
-    p, u, _ = star_state((1.0, -3.5, 0.4), (1.0, 3.5, 0.4))
-    assert 0 < p < 1e-5 and u == pytest.approx(0.0, abs=1e-12)
+    star = star_state((1.0, -3.5, 0.4), (1.0, 3.5, 0.4))
+    assert 0 < star.p_star < 1e-5 and star.v_star == pytest.approx(0.0, abs=1e-12)
+    p, v, iterations = star  # unpacks too
+    assert (p, v) == (star.p_star, star.v_star) and iterations >= 1
     sol = exact_riemann(np.linspace(-1, 1, 101), 0.1, (1.0, -3.5, 0.4), (1.0, 3.5, 0.4))
     assert np.all(np.isfinite(sol.rho)) and np.all(sol.rho > 0)
-    # 2 (c_L + c_R) / (gamma - 1) = 7.48 < u_R - u_L = 10: vacuum
+    # 2 (c_L + c_R) / (gamma - 1) = 7.48 < v_R - v_L = 10: vacuum
     with pytest.raises(ValueError, match=r"left, right: these states generate vacuum"):
         exact_riemann([0.0], 0.1, (1.0, -5.0, 0.4), (1.0, 5.0, 0.4))
 
@@ -168,15 +170,15 @@ def test_every_accepted_state_gives_a_finite_positive_solution(left, right, gamm
     left, right = _state(*left), _state(*right)
     try:
         with np.errstate(over="raise", divide="raise", invalid="raise"):
-            sol = exact_riemann(np.linspace(-1.0, 1.0, 41), t, left, right, gamma)
+            sol = exact_riemann(np.linspace(-1.0, 1.0, 41), t, left, right, gamma=gamma)
     except ValueError as error:
         assert str(error).startswith("left, right: these states"), str(error)
         return
-    for field in (sol.rho, sol.u, sol.p):
+    for field in (sol.rho, sol.v, sol.p):
         assert np.all(np.isfinite(field))
     assert np.all(sol.rho > 0) and np.all(sol.p > 0) and sol.p_star > 0
-    f_l, df_l = pressure_function(sol.p_star, left, gamma)
-    f_r, df_r = pressure_function(sol.p_star, right, gamma)
+    f_l, df_l = pressure_function(sol.p_star, left, gamma=gamma)
+    f_r, df_r = pressure_function(sol.p_star, right, gamma=gamma)
     # f(p*) = 0 to within what a relative change of 1e-9 in p* makes (or round-off of the terms)
     residual = abs(f_l + f_r + right[1] - left[1])
     rounding = 1e-12 * (abs(f_l) + abs(f_r) + abs(right[1]) + abs(left[1]))
@@ -207,4 +209,13 @@ def test_states_outside_the_accepted_range_are_refused_by_name(kwargs, match):
 
 def test_a_tiny_time_samples_the_initial_states_and_the_diaphragm():
     sol = exact_riemann([-0.1, 0.0, 0.1], 5e-324, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
-    assert sol.rho[0] == 1.0 and sol.rho[2] == 0.125 and np.all(np.isfinite(sol.u))
+    assert sol.rho[0] == 1.0 and sol.rho[2] == 0.125 and np.all(np.isfinite(sol.v))
+
+
+def test_options_after_the_states_are_keyword_only():
+    with pytest.raises(TypeError):
+        exact_riemann([0.0], 0.1, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1), 1.4)
+    with pytest.raises(TypeError):
+        star_state((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), 1.4)
+    with pytest.raises(TypeError):
+        pressure_function(0.3, (1.0, 0.0, 1.0), 1.4)

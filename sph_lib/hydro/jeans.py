@@ -66,7 +66,7 @@ class JeansRun:
     k_over_kJ : float
         The wavenumber in units of the Jeans wavenumber.
     unstable : bool
-        k < k_J: the mode grows.
+        True when k < k_J: the mode grows.
     times : numpy.ndarray
         Time after each step, starting with 0.
     mode_amplitude : numpy.ndarray
@@ -90,7 +90,7 @@ class JeansRun:
     evolution : Evolution
         The driver's full record (energies, momenta, final particles).
     settings : dict
-        n_per_wavelength, amplitude, viscosity, G, rho0, kernel, eta, courant.
+        The n_per_wavelength, amplitude, viscosity, G, rho0, kernel, eta and courant used.
     """
 
     k_over_kJ: float
@@ -140,12 +140,14 @@ class CollapseRun:
         :math:`\\ln(1/A) / \\sqrt{4 \\pi G \\rho_0}`.
     spacing : float
         The mean spacing L / n.
-    energy_error, momentum_error : float
+    energy_error : float
         As in :class:`JeansRun` (E: kinetic + gravitational).
+    momentum_error : float
+        As in :class:`JeansRun`.
     evolution : Evolution
         The driver's full record.
     settings : dict
-        n, amplitude, G, rho0, dt, kernel, eta.
+        The n, amplitude, G, rho0, dt, kernel and eta used.
     """
 
     q: np.ndarray
@@ -235,13 +237,15 @@ def zeldovich_positions(
         A, the initial density contrast, in (0, 1).
     box : tuple of float, default (0, 1)
         The periodic box (one wavelength).
-    G, rho0 : float, default 1.0
-        The gravitational constant and the mean density.
+    G : float, default 1.0
+        The gravitational constant.
+    rho0 : float, default 1.0
+        The mean density.
 
     Returns
     -------
     numpy.ndarray
-        x at time t.
+        The positions at time t.
 
     Examples
     --------
@@ -266,13 +270,23 @@ def zeldovich_density(
 
     Parameters
     ----------
-    q, t, amplitude, box, G, rho0
-        As in :func:`zeldovich_positions`.
+    q : array_like
+        Lagrangian (unperturbed) positions.
+    t : float
+        Time, >= 0.
+    amplitude : float
+        A, the initial density contrast, in (0, 1).
+    box : tuple of float, default (0, 1)
+        The periodic box (one wavelength).
+    G : float, default 1.0
+        The gravitational constant.
+    rho0 : float, default 1.0
+        The mean density.
 
     Returns
     -------
     numpy.ndarray
-        rho at the sheets' positions :func:`zeldovich_positions` (inf at a caustic).
+        The density at the sheets' positions :func:`zeldovich_positions` (inf at a caustic).
 
     Examples
     --------
@@ -309,15 +323,17 @@ def run_jeans(
     Parameters
     ----------
     k_over_kJ : float
-        k / k_J, > 0 and not 1 (k = 2 pi: one wavelength in the box [0, 1)).
+        The ratio k / k_J, > 0 and not 1 (k = 2 pi: one wavelength in the box [0, 1)).
     n_per_wavelength : int, default 128
         Particles in the box.
     amplitude : float, default 1e-4
         The initial density contrast A (linear: keep A e^{e_folds} well below 1).
     viscosity : bool, default False
         Artificial viscosity (alpha 1, beta 2) on or off.
-    G, rho0 : float, default 1.0
-        Gravitational constant and mean density.
+    G : float, default 1.0
+        Gravitational constant.
+    rho0 : float, default 1.0
+        Mean density.
     kernel : Kernel or str, default "M4"
         Smoothing kernel.
     eta : float, default 1.2
@@ -477,8 +493,10 @@ def run_cold_collapse(
         The fixed time step (default 0.005 / sqrt(4 pi G rho0); the leapfrog's error is
         ~ dt^2). Fixed, since dust feels only gravity, whose field has no length scale: the
         Courant and h-based force limits would stall at the caustic, where h tends to 0.
-    G, rho0 : float, default 1.0
-        Gravitational constant and mean density.
+    G : float, default 1.0
+        Gravitational constant.
+    rho0 : float, default 1.0
+        Mean density.
     kernel : Kernel or str, default "M4"
         Smoothing kernel (recorded only: without pressure or viscosity it moves nothing).
     eta : float, default 1.2

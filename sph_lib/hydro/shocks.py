@@ -39,10 +39,13 @@ __all__ = [
     "BOX",
     "MAX_COURANT",
     "MAX_DISSIPATION",
+    "MIN_WINDOW_PARTICLES",
     "T_END_MAX",
+    "L1Errors",
     "SPHState",
     "ShockTubeParticles",
     "ShockTubeRun",
+    "clean_window",
     "courant_time_step",
     "l1_errors",
     "run_shock_tube",
@@ -157,9 +160,9 @@ def _min_per_side(kernel: Kernel, eta: float) -> int:
 def shock_tube_particles(
     left: Any,
     right: Any,
+    *,
     n_left: int = 400,
     gamma: float = 1.4,
-    *,
     minimum: int = 2,
     reason: str = "",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
@@ -195,7 +198,7 @@ def shock_tube_particles(
 
     Examples
     --------
-    >>> x, v, u, m = shock_tube_particles((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), 400)
+    >>> x, v, u, m = shock_tube_particles((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), n_left=400)
     >>> x.size, m, float(x[400] - x[399]) > 0
     (450, 0.00125, True)
     """
@@ -349,6 +352,7 @@ def _check_steps(
 def run_shock_tube(
     left: Any = (1.0, 0.0, 1.0),
     right: Any = (0.125, 0.0, 0.1),
+    *,
     n_left: int = 400,
     t_end: float = 0.2,
     gamma: float = 1.4,
@@ -358,7 +362,6 @@ def run_shock_tube(
     beta: float = 2.0,
     alpha_u: float = 1.0,
     snapshots: Sequence[float] | None = None,
-    *,
     courant: float = 0.3,
     max_steps: int = 1_000_000,
 ) -> ShockTubeRun:
@@ -441,7 +444,9 @@ def run_shock_tube(
         n_left = as_count(n_left, "n_left", minimum=minimum)
     except ValueError as error:
         raise ValueError(f"{error} ({reason})") from None
-    x, v, u, m = shock_tube_particles(left, right, n_left, gamma, minimum=minimum, reason=reason)
+    x, v, u, m = shock_tube_particles(
+        left, right, n_left=n_left, gamma=gamma, minimum=minimum, reason=reason
+    )
     n_right = x.size - n_left
     _check_steps(left, right, gamma, eta, courant, t_end, max_steps, n_left, n_right)
     dx0 = np.where(x < 0, 0.5 / n_left, 0.5 / n_right)
@@ -496,14 +501,86 @@ def _checked_snapshot(run: Any, particles: Any) -> ShockTubeParticles:
     return particles
 
 
+MIN_WINDOW_PARTICLES = 10
+"""Fewest particles :func:`l1_errors` averages over."""
+
+
+@dataclass(frozen=True)
+class L1Errors:
+    """Result of :func:`l1_errors`: mean |SPH - exact| over the particles in ``window``.
+
+    Parameters
+    ----------
+    rho, v, p, u : float
+        The L1 errors of density, velocity, pressure and specific thermal energy.
+    count : int
+        The particles measured.
+    window : tuple of float
+        The window used.
+
+    Notes
+    -----
+    ``errors["rho"]`` works too (the fields by name).
+    """
+
+    rho: float
+    v: float
+    p: float
+    u: float
+    count: int
+    window: tuple[float, float]
+
+    def __getitem__(self, name: str) -> float:
+        return getattr(self, name)
+
+
+def clean_window(run: ShockTubeRun, t: float) -> tuple[float, float]:
+    """The part of the tube that no wave reflected from a wall can have reached by time t.
+
+    A wall is first hit when the outermost wave of the exact solution arrives (at t = 0 if
+    the gas next to it moves). A reflected wave then travels back at most at twice the largest
+    signal speed :math:`|v| + c` of the exact solution's states (a generous bound: the
+    reflection of a shock is a stronger shock, whose speed is not known beforehand).
+
+    Parameters
+    ----------
+    run : ShockTubeRun
+        Supplies the states, gamma and the walls (at -0.5 and 0.5).
+    t : float
+        The time.
+
+    Returns
+    -------
+    tuple of float
+        (a, b): positions strictly between them are untouched by the walls at t.
+    """
+    (rho_l, v_l, p_l), (rho_r, v_r, p_r), gamma = run.left, run.right, run.gamma
+    exact = exact_riemann([0.0], 1.0, run.left, run.right, gamma=gamma)
+    p_star, v_star = exact.p_star, exact.v_star
+    speeds = [
+        abs(v_l) + math.sqrt(gamma * p_l / rho_l),
+        abs(v_r) + math.sqrt(gamma * p_r / rho_r),
+        abs(v_star) + math.sqrt(gamma * p_star / exact.rho_star_left),
+        abs(v_star) + math.sqrt(gamma * p_star / exact.rho_star_right),
+    ]
+    reflected = 2.0 * max(speeds)
+    wall_a, wall_b = BOX
+    slowest, fastest = min(exact.speeds.values()), max(exact.speeds.values())
+    hit_a = 0.0 if v_l != 0 else (wall_a / slowest if slowest < 0 else math.inf)
+    hit_b = 0.0 if v_r != 0 else (wall_b / fastest if fastest > 0 else math.inf)
+    return (
+        wall_a + reflected * max(0.0, t - hit_a),
+        wall_b - reflected * max(0.0, t - hit_b),
+    )
+
+
 def l1_errors(
-    run: ShockTubeRun, particles: ShockTubeParticles | None = None, window: Any = (-0.4, 0.4)
-) -> dict[str, float]:
+    run: ShockTubeRun, particles: ShockTubeParticles | None = None, *, window: Any = (-0.4, 0.4)
+) -> L1Errors:
     """L1 errors against the exact solution: the mean over particles in ``window`` of |SPH - exact|.
 
-    The exact solution knows no walls: the comparison is fair while no wave from a wall has
-    reached the window (for Sod to t = 0.2 none has; a left state moving away from the left
-    wall starts a rarefaction there at t = 0).
+    The exact solution knows no walls: the comparison is fair only while no wave reflected
+    from a wall has reached the window (:func:`clean_window`); for Sod to t = 0.2 none has.
 
     Parameters
     ----------
@@ -516,28 +593,38 @@ def l1_errors(
 
     Returns
     -------
-    dict
-        ``rho``, ``v``, ``p``, ``u`` errors and ``count``, the particles measured.
+    L1Errors
+        ``rho``, ``v``, ``p``, ``u`` errors, ``count``, the particles measured, and the window.
 
     Raises
     ------
     ValueError
         If ``run`` or ``particles`` is not what :func:`run_shock_tube` returns, or ``window``
-        is not (a, b) with a < b or holds no particle.
+        is not (a, b) with a < b, holds fewer than 10 particles, or reaches where waves
+        reflected from the walls may be (the message names ``window`` and the clean part).
     """
     snap = _checked_snapshot(run, particles)
     a, b = as_box(window, "window")
-    inside = (snap.x > a) & (snap.x < b)
-    if not inside.any():
+    clean_a, clean_b = clean_window(run, snap.t)
+    if a < clean_a or b > clean_b:
         raise ValueError(
-            f"window ({a!r}, {b!r}) holds no particle: they lie in "
-            f"[{float(snap.x[0])!r}, {float(snap.x[-1])!r}]"
+            f"window ({a!r}, {b!r}) reaches where waves reflected from the walls may be at "
+            f"t = {snap.t:g}: the exact solution knows no walls; use a window inside "
+            f"({clean_a:.4g}, {clean_b:.4g})"
         )
-    exact = exact_riemann(snap.x[inside], snap.t, run.left, run.right, run.gamma)
-    return {
-        "rho": float(np.mean(np.abs(snap.rho[inside] - exact.rho))),
-        "v": float(np.mean(np.abs(snap.v[inside] - exact.u))),
-        "p": float(np.mean(np.abs(snap.p[inside] - exact.p))),
-        "u": float(np.mean(np.abs(snap.u[inside] - exact.thermal_energy))),
-        "count": int(inside.sum()),
-    }
+    inside = (snap.x > a) & (snap.x < b)
+    count = int(inside.sum())
+    if count < MIN_WINDOW_PARTICLES:
+        raise ValueError(
+            f"window ({a!r}, {b!r}) holds {count} particle(s): need >= {MIN_WINDOW_PARTICLES} "
+            f"for a mean (the particles lie in [{float(snap.x[0])!r}, {float(snap.x[-1])!r}])"
+        )
+    exact = exact_riemann(snap.x[inside], snap.t, run.left, run.right, gamma=run.gamma)
+    return L1Errors(
+        rho=float(np.mean(np.abs(snap.rho[inside] - exact.rho))),
+        v=float(np.mean(np.abs(snap.v[inside] - exact.v))),
+        p=float(np.mean(np.abs(snap.p[inside] - exact.p))),
+        u=float(np.mean(np.abs(snap.u[inside] - exact.thermal_energy))),
+        count=count,
+        window=(a, b),
+    )

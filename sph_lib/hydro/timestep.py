@@ -78,7 +78,7 @@ def force_time_step(h: np.ndarray, dvdt: np.ndarray) -> float:
 
 
 def courant_time_step(
-    x: Any, v: Any, c: Any, h: Any, courant: float = 0.3, kernel: Kernel | str = "M4"
+    x: Any, v: Any, c: Any, h: Any, *, courant: float = 0.3, kernel: Kernel | str = "M4"
 ) -> float:
     """The Courant time step (module docstring) of particles with open boundaries.
 
