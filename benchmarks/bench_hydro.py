@@ -1,30 +1,31 @@
-"""Benchmark of the SPH shock tube (sph_lib.hydro).
+"""Benchmark of the SPH hydro driver (sph_lib.hydro): shock tube, Jeans modes, cold collapse.
 
-Prints two tables:
+Prints four tables:
 
-1. the default Sod run (n_left = 400, 450 particles, to t = 0.2): median wall time of repeated
-   runs, steps, and microseconds per particle-step;
-2. microseconds per particle-step for N = 10^3 .. 10^6 particles, each run for a few steps
-   (t_end = a few Courant steps of the left state), with the ratio to the N = 10^3 row measured
-   in the same process, and the time of one ``sph_lib.density`` call on the same positions as a
-   same-process baseline (one density sum against one full SPH step: the density iteration,
-   forces, viscosity, conductivity and the leapfrog).
+1. the default Sod run (n_left = 400, 450 particles, to t = 0.2): median wall and CPU time of
+   repeated runs, steps, microseconds per particle-step;
+2. the cost of one step at N = 22,500 and 112,500 particles (n_left = 20,000 and 100,000, a
+   few Courant steps) in units of one fixed-h density pass of the same particles
+   (``sph_lib.density`` at h = 1.2 times the mean spacing), measured in the same process;
+3. ``run_jeans`` at 128 particles per wavelength for k/k_J = 0.25 .. 4 and ``run_cold_collapse``
+   at n = 256, as a lesson calls them: time, steps, the error against theory, conservation;
+4. with ``--convergence``: the Jeans error at 32, 64, 128, 256 particles per wavelength and its
+   ratio per doubling.
 
-The cost counted per step is the run's wall time over the number of force evaluations
-(steps + 1: the run evaluates the forces once before the first step). The CPU time of the
-process is printed next to it: on a shared machine it is far less noisy than the wall time.
+The CPU time of the process is printed next to the wall time: on a shared machine it is far
+less noisy. Works on any version of the library with the keyword arguments used here (tables 1
+and 2 run on the single-module shock tube too, for before/after).
 
-Usage: ``python benchmarks/bench_hydro.py [--max-exponent 6] [--repeats 5]``.
+Usage: ``python benchmarks/bench_hydro.py [--repeats 5] [--convergence] [--skip-gravity]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import statistics
 import time
-
-import numpy as np
 
 import sph_lib as sph
 from sph_lib.hydro import run_shock_tube, shock_tube_particles
@@ -51,45 +52,88 @@ def default_run(repeats: int) -> None:
     print(f"{seconds:>9.3f} {cpu:>7.3f} {run.steps:>6d} {per:>17.2f} {run.energy_error:>13.1e}")
 
 
-def scaling(max_exponent: int, repeats: int) -> None:
+def step_cost(repeats: int) -> None:
     print()
-    print("Cost per particle-step against N (a few steps each; median of repeats):")
-    header = (
-        f"{'N':>9} {'steps':>6} {'wall s':>9} {'us/particle-step':>17} {'CPU us/p-s':>11} "
-        f"{'ratio to 1e3':>13} {'CPU ratio':>10} {'density() s':>12} {'step/density':>13}"
+    print("One step in fixed-h density passes of the same particles (median of repeats):")
+    print(
+        f"{'N':>9} {'steps':>6} {'s/step':>9} {'CPU s/step':>11} {'density s':>10} "
+        f"{'CPU dens s':>11} {'step/density':>13} {'CPU ratio':>10}"
     )
-    print(header)
-    reference = reference_cpu = None
-    for exponent in range(3, max_exponent + 1):
-        n_total = 10**exponent
-        n_left = round(n_total * 8 / 9)
+    for n_left in (20_000, 100_000):
         dx = 0.5 / n_left
         t_end = 4 * 0.3 * 1.2 * dx / math.sqrt(1.4)  # about four Courant steps
-        count = repeats if exponent < 6 else max(1, repeats // 2)
         seconds, cpu, run = _median_time(
-            lambda n=n_left, t=t_end: run_shock_tube(*SOD, n, t), count
+            lambda n=n_left, t=t_end: run_shock_tube(*SOD, n_left=n, t_end=t), repeats
         )
-        per = seconds / ((run.steps + 1) * run.x.size) * 1e6
-        per_cpu = cpu / ((run.steps + 1) * run.x.size) * 1e6
-        reference = reference or per
-        reference_cpu = reference_cpu or per_cpu
-        x, _, _, _ = shock_tube_particles(*SOD, n_left)
-        h = 1.2 * np.where(x < 0, dx, 8 * dx)
-        density_seconds, _, _ = _median_time(lambda x=x, h=h: sph.density(x, h), count)
+        evaluations = run.steps + 1  # the forces are evaluated once before the first step
+        x, _, _, _ = shock_tube_particles(*SOD, n_left=n_left)
+        h = 1.2 / x.size
+        dens, dens_cpu, _ = _median_time(lambda x=x, h=h: sph.density(x, h), repeats)
         print(
-            f"{run.x.size:>9d} {run.steps:>6d} {seconds:>9.3f} {per:>17.2f} {per_cpu:>11.2f} "
-            f"{per / reference:>13.2f} {per_cpu / reference_cpu:>10.2f} {density_seconds:>12.4f} "
-            f"{seconds / (run.steps + 1) / density_seconds:>13.1f}"
+            f"{x.size:>9d} {run.steps:>6d} {seconds / evaluations:>9.4f} "
+            f"{cpu / evaluations:>11.4f} {dens:>10.4f} {dens_cpu:>11.4f} "
+            f"{seconds / evaluations / dens:>13.1f} {cpu / evaluations / dens_cpu:>10.1f}"
+        )
+
+
+def lesson_runs(repeats: int) -> None:
+    print()
+    print("Jeans modes at 128 particles per wavelength and the cold collapse at n = 256:")
+    print(
+        f"{'run':>22} {'wall s':>8} {'CPU s':>7} {'steps':>6} {'error':>10} "
+        f"{'energy':>9} {'momentum':>9}"
+    )
+    total_wall = total_cpu = 0.0
+    for ratio in (0.25, 0.5, 0.75, 0.9, 1.5, 2.0, 4.0):
+        wall, cpu, run = _median_time(lambda r=ratio: sph.run_jeans(r, 128), repeats)
+        total_wall, total_cpu = total_wall + wall, total_cpu + cpu
+        kind = "growth" if run.unstable else "frequency"
+        print(
+            f"{f'k/kJ = {ratio} ({kind})':>22} {wall:>8.3f} {cpu:>7.3f} {run.evolution.steps:>6d} "
+            f"{run.relative_error:>+10.3%} {run.energy_error:>9.1e} {run.momentum_error:>9.1e}"
+        )
+    wall, cpu, run = _median_time(lambda: sph.run_cold_collapse(256), repeats)
+    total_wall, total_cpu = total_wall + wall, total_cpu + cpu
+    crossing = run.crossing_time / run.crossing_time_theory - 1
+    print(
+        f"{'cold collapse n = 256':>22} {wall:>8.3f} {cpu:>7.3f} {run.evolution.steps:>6d} "
+        f"{crossing:>+10.1e} {run.energy_error:>9.1e} {run.momentum_error:>9.1e}"
+    )
+    print(
+        f"  (collapse: error = crossing time / theory - 1; positions within "
+        f"{run.error_in_spacings(0.99):.1e} spacings of Zel'dovich up to 0.99 t_c)"
+    )
+    print(f"  all eight runs: {total_wall:.2f} s wall, {total_cpu:.2f} s CPU")
+
+
+def convergence() -> None:
+    print()
+    print("Jeans error (measured / theory - 1) against particles per wavelength, no viscosity:")
+    counts = (32, 64, 128, 256)
+    print(f"{'k/kJ':>6} " + " ".join(f"{n:>10d}" for n in counts) + "   ratios per doubling")
+    for ratio in (0.25, 0.5, 0.75, 0.9, 1.5, 2.0, 4.0):
+        errors = [sph.run_jeans(ratio, n).relative_error for n in counts]
+        ratios = [abs(a / b) for a, b in itertools.pairwise(errors)]
+        print(
+            f"{ratio:>6} "
+            + " ".join(f"{e:>+10.4%}" for e in errors)
+            + "   "
+            + " ".join(f"{r:.2f}" for r in ratios)
         )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--max-exponent", type=int, default=6)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--convergence", action="store_true")
+    parser.add_argument("--skip-gravity", action="store_true", help="tables 1 and 2 only")
     args = parser.parse_args()
     default_run(args.repeats)
-    scaling(args.max_exponent, args.repeats)
+    step_cost(max(1, args.repeats // 2))
+    if not args.skip_gravity:
+        lesson_runs(max(1, args.repeats // 2))
+    if args.convergence:
+        convergence()
 
 
 if __name__ == "__main__":

@@ -68,30 +68,49 @@ def _checked(
     return x, masses, G, box
 
 
-def _gravity(x: np.ndarray, m: np.ndarray, G: float, box: tuple[float, float] | None) -> np.ndarray:
-    """:func:`self_gravity` on checked input (the hydro step calls this)."""
+def _gravity(
+    x: np.ndarray, m: np.ndarray | float, G: float, box: tuple[float, float] | None
+) -> np.ndarray:
+    """:func:`self_gravity` on checked input (the hydro step calls this; ``m`` may be a float).
+
+    Equal masses without coincident positions (the common case) need no cumulative sum:
+    the mass strictly left of the i-th sorted sheet is i m.
+    """
     order = sorted_order(x)
-    xs, ms = (x, m) if order is None else (x[order], m[order])
-    cumulative = np.concatenate(([0.0], np.cumsum(ms)))
-    total = float(cumulative[-1])
-    # strictly left and strictly right of each x: sheets at the same place pull not at all;
-    # a run of equal positions [first, stop) shares one mass on each side (O(N), no search)
-    index = np.arange(xs.size)
-    new = np.empty(xs.size, dtype=bool)
-    new[0] = True
-    np.not_equal(xs[1:], xs[:-1], out=new[1:])
-    first = np.maximum.accumulate(np.where(new, index, 0))
-    last = np.empty(xs.size, dtype=bool)
-    last[-1] = True
-    last[:-1] = new[1:]
-    stop = np.minimum.accumulate(np.where(last, index + 1, xs.size)[::-1])[::-1]
-    g = 2.0 * math.pi * G * ((total - cumulative[stop]) - cumulative[first])
+    xs = x if order is None else x[order]
+    n = xs.size
+    equal = np.ndim(m) == 0
+    ms = m if equal or order is None else m[order]
+    distinct = np.empty(n, dtype=bool)
+    distinct[0] = True
+    np.not_equal(xs[1:], xs[:-1], out=distinct[1:])
+    ties = not distinct.all()
+    if equal and not ties:
+        total = float(m) * n
+        # M_right - M_left = (n - 1 - i) m - i m
+        g = (2.0 * math.pi * G * float(m)) * (n - 1.0 - 2.0 * np.arange(n))
+    else:
+        ms = np.broadcast_to(ms, (n,))
+        cumulative = np.concatenate(([0.0], np.cumsum(ms)))
+        total = float(cumulative[-1])
+        if ties:  # a run of equal positions [first, stop) shares one mass on each side
+            index = np.arange(n)
+            first = np.maximum.accumulate(np.where(distinct, index, 0))
+            last = np.empty(n, dtype=bool)
+            last[-1] = True
+            last[:-1] = distinct[1:]
+            stop = np.minimum.accumulate(np.where(last, index + 1, n)[::-1])[::-1]
+            left, right = cumulative[first], total - cumulative[stop]
+        else:
+            left, right = cumulative[:-1], total - cumulative[1:]
+        g = 2.0 * math.pi * G * (right - left)
     if box is not None:
         length = box[1] - box[0]
-        centre = float(np.dot(ms, xs - box[0])) / total if total > 0 else 0.0
+        moment = float(np.sum(xs - box[0])) * float(m) if equal else float(np.dot(ms, xs - box[0]))
+        centre = moment / total if total > 0 else 0.0
         g += 4.0 * math.pi * G * total / length * ((xs - box[0]) - centre)
     if total > 0:  # the pair terms cancel exactly; take out what round-off leaves
-        g -= float(np.dot(ms, g)) / total
+        g -= (float(np.sum(g)) * float(m) if equal else float(np.dot(ms, g))) / total
     if order is None:
         return g
     out = np.empty_like(g)
@@ -134,7 +153,8 @@ def self_gravity(x: Any, *, m: Any = 1.0, G: float = 1.0, box: Any = None) -> np
     True
     """
     x, masses, G, box = _checked(x, m, G, box)
-    return _gravity(x, masses, G, box)
+    equal = masses.size == 0 or bool(np.all(masses == masses[0]))
+    return _gravity(x, float(masses[0]) if equal and masses.size else masses, G, box)
 
 
 def direct_self_gravity(x: Any, *, m: Any = 1.0, G: float = 1.0, box: Any = None) -> np.ndarray:

@@ -102,4 +102,4 @@ def pair_forces(
 def gravity_acceleration(x: np.ndarray, m: float, G: float, boundary) -> np.ndarray:
     """The sheets' field: isolated between walls, mean-subtracted in a periodic box."""
     box = boundary.box if boundary.periodic else None
-    return _gravity(x, np.full(x.size, m), G, box)
+    return _gravity(x, m, G, box)

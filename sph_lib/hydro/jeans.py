@@ -316,7 +316,7 @@ def run_jeans(
     eta: float = 1.2,
     courant: float = 0.3,
     e_folds: float = 4.0,
-    periods: float = 3.0,
+    periods: float = 2.0,
 ) -> JeansRun:
     """One Jeans mode in a periodic isothermal self-gravitating gas (module docstring).
 
@@ -342,8 +342,9 @@ def run_jeans(
         Courant factor.
     e_folds : float, default 4
         An unstable run lasts e_folds / gamma; the growth rate is fitted from 1 / gamma on.
-    periods : float, default 3
-        A stable run lasts this many periods; the frequency is fitted from all zero crossings.
+    periods : float, default 2
+        A stable run lasts this many periods; the frequency is fitted from all zero crossings
+        (two per period).
 
     Returns
     -------
