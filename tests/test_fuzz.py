@@ -115,6 +115,32 @@ CALLS: dict[str, dict[str, Any]] = {
     "plot_shock_tube": {"valid": {"run": lambda _: _small_run()}},
     "equal_mass_positions": {"valid": {"density_profile": lambda _: lambda x: 1.0 + x}},
     "interpolate": {"valid": {"A": lambda _: 2.0 * X + 1.0}},
+    "self_gravity": {"valid": {"G": lambda _: 1.0}},
+    "gravitational_energy": {"valid": {"G": lambda _: 1.0}},
+    **{
+        name: {"valid": {"q": lambda _: X.copy(), "t": lambda _: 0.1, "G": lambda _: 1.0}}
+        for name in ("zeldovich_positions", "zeldovich_density")
+    },
+    # a few steps each: 8 particles per wavelength, 1.5 e-folds or one period
+    "run_jeans": {
+        "valid": {
+            "k_over_kJ": lambda _: 0.5,
+            "n_per_wavelength": lambda _: 8,
+            "amplitude": lambda _: 1e-4,
+            "G": lambda _: 1.0,
+            "e_folds": lambda _: 1.5,  # the fit window still holds 20 steps
+            "periods": lambda _: 1.0,
+        }
+    },
+    "run_cold_collapse": {
+        "valid": {
+            "n": lambda _: 16,
+            "amplitude": lambda _: 0.01,
+            "t_end": lambda _: 0.01,
+            "dt": lambda _: 0.005,
+            "G": lambda _: 1.0,
+        }
+    },
     "gradient": {"valid": {"A": lambda _: 2.0 * X + 1.0}},
 }
 # Aliases: a message may name the argument by another name (one eta of etas).
@@ -128,6 +154,10 @@ CONTAINERS = {
     "Kernel",
     "RiemannSolution",
     "ShockTubeRun",
+    "CollapseRun",
+    "JeansRun",
+    "L1Errors",
+    "StarState",
 }
 
 EXTREMES = [

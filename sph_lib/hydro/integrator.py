@@ -269,7 +269,8 @@ def _is_dust(scheme: Scheme) -> bool:
 
 
 def _dust_derivatives(x: np.ndarray, m: float, scheme: Scheme) -> SPHState:
-    """Dust: the SPH sums would all vanish, so they are skipped (rho, h, Omega are nan).
+    """Dust: the SPH sums would all vanish, so they are skipped in the steps (rho, h, Omega
+    are nan there, and in what ``record`` sees); the snapshots kept get their SPH density.
 
     The time step is then set by the caller (``dt``): gravity's field has no length scale, and
     the h-based limits would stall at a caustic, where h tends to 0.
@@ -347,28 +348,40 @@ def _evolve(
     except SchemeFailure as error:
         raise fail(str(error), 0, 0.0) from None
 
-    def snapshot(t: float) -> Snapshot:
+    dust = _is_dust(scheme)
+
+    def snapshot(t: float, light: bool = False) -> Snapshot:
+        rho, h_now = state.rho, state.h
+        if dust and not light:  # the SPH density of dust, for the snapshots kept only
+            try:
+                rho, h_now, _, _ = solve_density(
+                    x, m, scheme.eta * np.gradient(x), scheme.kernel, scheme.eta, boundary
+                )
+            except (DensityNotConverged, _SupportTooWide) as error:
+                raise fail(str(error), len(times) - 1, t) from None
         return Snapshot(
             t=t,
             x=x.copy(),
-            rho=state.rho,
+            rho=rho,
             v=v.copy(),
             p=state.p,
             u=None if u is None else u.copy(),
-            h=state.h,
+            h=h_now,
             m=m,
             ids=ids.copy(),
         )
 
     t = 0.0
+    times: list[float] = []
     total, kinetic = _energies(x, v, u, m, state, scheme)
-    times, energy, kinetics = [0.0], [total], [kinetic]
+    times.append(0.0)
+    energy, kinetics = [total], [kinetic]
     momentum, absolute = [m * np.sum(v)], [m * float(np.sum(np.abs(v)))]
     recorded: dict[str, list[np.ndarray]] = {key: [] for key in record}
 
     def measure() -> None:
         if record:
-            snap = snapshot(t)
+            snap = snapshot(t, light=True)
             for key, function in record.items():
                 recorded[key].append(np.asarray(function(snap), dtype=float))
 
@@ -496,7 +509,8 @@ def evolve(
         c_s = 0 and no viscosity, whose SPH sums are skipped).
     record : dict of str to callable, optional
         Functions of a :class:`Snapshot` to record at every step (e.g. a mode amplitude); each
-        returns a number or an array of one shape.
+        returns a number or an array of one shape. (For dust the snapshot they see has no
+        density: rho and h are nan.)
 
     Returns
     -------

@@ -133,8 +133,8 @@ class CollapseRun:
         the box (x - q is the displacement).
     zeldovich : numpy.ndarray
         :func:`zeldovich_positions` at the same times and q.
-    crossing_time : float
-        The first time two neighbours in q swap places (interpolated between steps); nan if
+    crossing_time : float or None
+        The first time two neighbours in q swap places (interpolated between steps); None if
         none did by the end.
     crossing_time_theory : float
         :math:`\\ln(1/A) / \\sqrt{4 \\pi G \\rho_0}`.
@@ -154,7 +154,7 @@ class CollapseRun:
     times: np.ndarray
     positions: np.ndarray
     zeldovich: np.ndarray
-    crossing_time: float
+    crossing_time: float | None
     crossing_time_theory: float
     spacing: float
     energy_error: float
@@ -341,7 +341,9 @@ def run_jeans(
     courant : float, default 0.3
         Courant factor.
     e_folds : float, default 4
-        An unstable run lasts e_folds / gamma; the growth rate is fitted from 1 / gamma on.
+        An unstable run lasts e_folds / gamma; the growth rate is fitted from 1 / gamma on
+        (at least 20 steps: the time step is capped at a twentieth of the fit window, and at
+        a twentieth of a period for a stable mode).
     periods : float, default 2
         A stable run lasts this many periods; the frequency is fitted from all zero crossings
         (two per period).
@@ -418,6 +420,7 @@ def run_jeans(
         scheme,
         t_end,
         record={"mode": mode},
+        dt_max=(t_end - 1.0 / theory) / 20 if unstable else 2.0 * math.pi / theory / 20,
         name="run_jeans",
     )
     times, delta = evolution.times, evolution.recorded["mode"]
@@ -479,7 +482,8 @@ def run_cold_collapse(
 
     SPH particles with zero pressure and no viscosity (an isothermal gas with c_s = 0: dust),
     so only self-gravity moves them and the driver skips the SPH sums (the snapshots' rho and
-    h are nan; :func:`zeldovich_density` gives the exact density); they start on the
+    h are nan in the steps; the final particles get their SPH density, and
+    :func:`zeldovich_density` gives the exact one); they start on the
     Zel'dovich solution at t = 0.
 
     Parameters
@@ -569,7 +573,7 @@ def run_cold_collapse(
         t0, t1, g0, g1 = times[s - 1], times[s], gaps[s - 1], gaps[s]
         crossing = float(t0 + (t1 - t0) * g0 / (g0 - g1))
     else:
-        crossing = math.nan
+        crossing = None
     return CollapseRun(
         q=q,
         times=times,
