@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from sph_lib import KERNELS
 from sph_lib.hydro import (
     MAX_COURANT,
     l1_errors,
@@ -17,6 +18,47 @@ from sph_lib.riemann import exact_riemann
 
 SOD = ((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
 
+# Sod to t = 0.2 with the defaults (M4, eta 1.2, alpha 1, beta 2, alpha_u 1, C 0.3), recorded
+# from the single-module shock tube before it became a set-up of the hydro driver
+SOD_REFERENCE = {
+    100: dict(
+        rho=0.013705212081079068,
+        v=0.02410466797361654,
+        p=0.01486651304024224,
+        u=0.03666927680314655,
+        steps=146,
+        energy=1.3699730541431516,
+        momentum=0.18091177159658298,
+    ),
+    200: dict(
+        rho=0.007246896279594102,
+        v=0.013512833580674607,
+        p=0.0076193444805697525,
+        u=0.0215109048811844,
+        steps=284,
+        energy=1.3749869597995579,
+        momentum=0.17999834244295562,
+    ),
+    400: dict(
+        rho=0.004139075740780609,
+        v=0.0076117613868653625,
+        p=0.004140690123313643,
+        u=0.012566527115854613,
+        steps=556,
+        energy=1.374993553119112,
+        momentum=0.1799999998070521,
+    ),
+    800: dict(
+        rho=0.00253241596305816,
+        v=0.0032348749660460942,
+        p=0.00238892993664705,
+        u=0.006646417846816995,
+        steps=1094,
+        energy=1.3749968501662881,
+        momentum=0.18000000000000063,
+    ),
+}
+
 
 @functools.cache
 def sod(n_left=400, **kwargs):
@@ -25,17 +67,17 @@ def sod(n_left=400, **kwargs):
 
 def _contact_blip(run):
     """Largest |P - P*| / P* within 0.03 of the contact."""
-    exact = exact_riemann(run.x, run.final.t, run.left, run.right, run.gamma)
-    near = np.abs(run.x - exact.u_star * run.final.t) < 0.03
+    exact = exact_riemann(run.x, run.final.t, run.left, run.right, gamma=run.gamma)
+    near = np.abs(run.x - exact.v_star * run.final.t) < 0.03
     return float(np.max(np.abs(run.p[near] - exact.p_star)) / exact.p_star)
 
 
 def _post_shock_ripple(run):
     """rms of v - v_exact between the contact and the shock (0.03 clear of both)."""
-    exact = exact_riemann(run.x, run.final.t, run.left, run.right, run.gamma)
+    exact = exact_riemann(run.x, run.final.t, run.left, run.right, gamma=run.gamma)
     t = run.final.t
-    between = (run.x > exact.u_star * t + 0.03) & (run.x < exact.speeds["right_head"] * t - 0.02)
-    return float(np.sqrt(np.mean((run.v[between] - exact.u[between]) ** 2)))
+    between = (run.x > exact.v_star * t + 0.03) & (run.x < exact.speeds["right_head"] * t - 0.02)
+    return float(np.sqrt(np.mean((run.v[between] - exact.v[between]) ** 2)))
 
 
 def test_setup_equal_masses_spacing_ratio_is_density_ratio():
@@ -54,6 +96,17 @@ def test_sod_at_t_02_meets_the_issue_targets():
     assert errors["rho"] <= 0.005 and errors["v"] <= 0.008 and errors["p"] <= 0.005
     for name in ("x", "rho", "v", "p", "u", "h"):
         assert np.all(np.isfinite(getattr(run, name)))
+
+
+@pytest.mark.parametrize("n_left", sorted(SOD_REFERENCE))
+def test_sod_through_the_driver_gives_the_recorded_numbers(n_left):
+    run, reference = sod(n_left), SOD_REFERENCE[n_left]
+    errors = l1_errors(run)
+    for name in ("rho", "v", "p", "u"):
+        assert abs(errors[name] - reference[name]) < 1e-10, name
+    assert run.steps == reference["steps"]
+    assert abs(run.energy[-1] - reference["energy"]) < 1e-10
+    assert abs(run.momentum[-1] - reference["momentum"]) < 1e-10
 
 
 def test_l1_errors_fall_with_resolution():
@@ -195,7 +248,58 @@ def test_l1_errors_checks_run_and_window():
         l1_errors(None)
     with pytest.raises(ValueError, match=r"particles must be a snapshot of the run"):
         l1_errors(run, particles=run)
-    with pytest.raises(ValueError, match=r"window \(0.6, 0.7\) holds no particle"):
+    with pytest.raises(ValueError, match=r"window \(0.6, 0.7\) reaches where waves reflected"):
         l1_errors(run, window=(0.6, 0.7))
+    with pytest.raises(ValueError, match=r"window \(0.1, 0.15\) holds 2 particle\(s\): need >= 10"):
+        l1_errors(run, window=(0.1, 0.15))
     with pytest.raises(ValueError, match=r"window must be two numbers"):
         l1_errors(run, window=0.4)
+
+
+def test_l1_errors_refuses_a_window_that_reflected_waves_have_reached():
+    # Sod's shock reaches the right wall at t = 0.285 and comes back: by t = 0.35 the window
+    # (-0.4, 0.4) is no longer clean, the left part still is
+    run = sod(100, t_end=0.35)
+    with pytest.raises(ValueError, match=r"window \(-0.4, 0.4\) reaches where waves reflected"):
+        l1_errors(run)
+    assert l1_errors(run, window=(-0.4, 0.0)).count >= 10
+    # a moving left state starts a wave at the wall at once
+    moving = run_shock_tube((1.0, 0.5, 1.0), (0.125, 0.0, 0.1), n_left=100, t_end=0.1)
+    with pytest.raises(ValueError, match=r"window"):
+        l1_errors(moving, window=(-0.45, 0.2))
+    errors = l1_errors(sod(100))
+    assert errors.window == (-0.4, 0.4) and errors["rho"] == errors.rho
+
+
+@pytest.mark.parametrize("kernel", sorted(KERNELS))
+def test_every_kernel_runs_sod_to_t_02(kernel):
+    minimum = 8 * 2 * math.ceil(2 * KERNELS[kernel].support * 1.2)  # two diameters on the right
+    run = run_shock_tube(*SOD, n_left=minimum, kernel=kernel)
+    assert run.final.t == 0.2 and run.energy_error < 1e-3
+    assert l1_errors(run).rho < 0.03
+
+
+def test_gaussian_kernel_converges_at_eta_1():
+    # the bare Newton step used to oscillate here (the truncated Gaussian's density jumps
+    # when a neighbour crosses 3h); the safeguarded one bisects inside a bracket
+    run = run_shock_tube(*SOD, n_left=100, kernel="Gaussian", eta=1.0)
+    assert run.final.t == 0.2 and run.energy_error < 1e-3
+
+
+def test_a_failure_of_the_scheme_names_kernel_eta_step_and_t(monkeypatch):
+    from sph_lib.hydro import density
+
+    monkeypatch.setattr(density, "MAX_ITERATIONS", 1)
+    with pytest.raises(
+        RuntimeError,
+        match=r"run_shock_tube \(M4 kernel, eta = 1.2\): the "
+        r"density iteration did not converge .* at step 0, t = 0",
+    ):
+        run_shock_tube(*SOD, n_left=100)
+
+
+def test_options_after_the_states_are_keyword_only():
+    with pytest.raises(TypeError):
+        run_shock_tube(*SOD, 100)
+    with pytest.raises(TypeError):
+        shock_tube_particles(*SOD, 100)
