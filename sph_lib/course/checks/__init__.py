@@ -44,6 +44,7 @@ from .shock_tube import (
     check_star_pressure,
     check_time_step,
 )
+from .sph_step import check_sph_density, check_sph_derivatives, check_sph_run
 
 __all__ = [
     "CheckFailed",
@@ -70,6 +71,9 @@ __all__ = [
     "check_pressure_function",
     "check_shepard",
     "check_smoothing_length",
+    "check_sph_density",
+    "check_sph_derivatives",
+    "check_sph_run",
     "check_star_pressure",
     "check_time_step",
 ]
