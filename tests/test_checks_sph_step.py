@@ -78,16 +78,7 @@ def student(slip=""):
                 dt = min(dt, 0.25 * float(np.min(np.sqrt(h / np.abs(dvdt)))))
         return rho, h, dvdt, dudt, dt
 
-    def my_shock_tube(n_left, t_end):
-        n_right = round(0.125 * n_left)
-        dx_l, dx_r = 0.5 / n_left, 0.5 / n_right
-        x = np.concatenate(
-            [-0.5 + (np.arange(n_left) + 0.5) * dx_l, (np.arange(n_right) + 0.5) * dx_r]
-        )
-        m = 0.5 / n_left
-        v = np.zeros(x.size)
-        u = np.where(x < 0, 1.0 / (0.4 * 1.0), 0.1 / (0.4 * 0.125))
-        h = 1.2 * np.where(x < 0, dx_l, dx_r)
+    def my_run(x, v, u, m, h, t_end):
         rho, h, dvdt, dudt, dt = my_derivatives(x, v, u, m, h)
         t, steps = 0.0, 0
         while t < t_end:
@@ -112,7 +103,15 @@ def student(slip=""):
             dt = dt_new
         return x, v, rho, u, steps
 
-    return my_density, my_derivatives, my_shock_tube
+    return my_density, my_derivatives, my_run
+
+
+def sod_start():
+    """The Sod tube at t = 0 as the exercise builds it: 100 + 12 particles, h = 1.2 spacings."""
+    dx_l, dx_r = 0.5 / 100, 0.5 / 12
+    x = np.concatenate([-0.5 + (np.arange(100) + 0.5) * dx_l, (np.arange(12) + 0.5) * dx_r])
+    u = np.where(x < 0, 1.0 / (0.4 * 1.0), 0.1 / (0.4 * 0.125))
+    return x, np.zeros(x.size), u, 0.005, 1.2 * np.where(x < 0, dx_l, dx_r)
 
 
 @functools.cache
@@ -131,7 +130,8 @@ def test_a_correct_derivatives_passes(capsys):
 
 
 def test_a_correct_run_matches_the_library_to_about_1e_8(capsys):
-    x, v, rho, u, steps = correct()[2](100, 0.2)
+    x0, v0, u0, m, h0 = sod_start()
+    x, v, rho, u, steps = correct()[2](x0, v0, u0, m, h0, 0.2)
     run = sph.run_shock_tube(n_left=100, t_end=0.2)
     order = np.argsort(x)
     assert steps == run.steps == 146
@@ -187,9 +187,9 @@ def test_run_slips_fail(slip, sentence):
 def test_the_library_step_is_refused():
     from sph_lib import hydro
 
-    def my_shock_tube(n_left, t_end):
-        run = hydro.run_shock_tube(n_left=n_left, t_end=t_end)
+    def my_run(x, v, u, m, h, t_end):
+        run = hydro.run_shock_tube(n_left=100, t_end=t_end)
         return run.x, run.v, run.rho, run.u, run.steps
 
     with pytest.raises(CheckFailed, match=r"uses hydro\.run_shock_tube"):
-        checks.check_sph_run(my_shock_tube)
+        checks.check_sph_run(my_run)

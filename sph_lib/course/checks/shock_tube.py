@@ -1,4 +1,4 @@
-"""The checks of lesson 10 (the Sod shock tube)."""
+"""The checks of lesson 11 (gas dynamics and the Riemann problem)."""
 
 from __future__ import annotations
 
@@ -181,6 +181,11 @@ def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
             ),
             "check f(p), its derivative and the stopping rule",
         )
+        if not got > 0:  # NaN or p <= 0: a Newton step overshot below zero
+            hint = (
+                "a Newton step took p to zero or below, where f_K is not defined: keep p > 0, "
+                "e.g. p = max(p_new, 1e-3 p)"
+            )
         shown, wanted = _distinct(got, expected)
         raise CheckFailed(
             f"{call} returned {shown} for Toro's test {k}; expected p* = {wanted}: {hint}"
@@ -272,7 +277,7 @@ def check_acceleration(my_acceleration: Callable[..., Any]) -> None:
                 for slip, why in _ACCELERATION_SLIPS.items()
                 if _close(got, _acceleration(int(i), x, *args[1:], m, slip), rel_tol=1e-8)
             ),
-            "check each factor of equation (10.5) against the text",
+            "check each factor of equation (11.4) against the text",
         )
         shown, wanted = _distinct(got, expected)
         raise CheckFailed(f"{call} returned {shown}; expected {wanted}: {hint}")
@@ -282,7 +287,7 @@ def check_acceleration(my_acceleration: Callable[..., Any]) -> None:
 def _time_step(
     x: np.ndarray, v: np.ndarray, c: np.ndarray, h: np.ndarray, courant: float, slip: str = ""
 ) -> float:
-    """The Courant time step of 10's exercise 4, or with one named slip."""
+    """The Courant time step of 11's exercise 4, or with one named slip."""
     r = x[:, None] - x[None, :]
     reach = (1.0 if slip == "reach h" else 2.0) * h[:, None]
     near = (np.abs(r) < reach) & ~np.eye(x.size, dtype=bool)
@@ -362,7 +367,7 @@ def check_time_step(my_time_step: Callable[..., Any]) -> None:
                 if _close(got, _time_step(x, v, c, h, 0.3, slip))
                 and not _close(_time_step(x, v, c, h, 0.3, slip), expected)
             ),
-            "dt = C min_a h_a / v_sig,a: check v_sig,a against equation (8)",
+            "dt = C min_a h_a / v_sig,a: check v_sig,a against equation (11.8)",
         )
         shown, wanted = _distinct(got, expected)
         raise CheckFailed(

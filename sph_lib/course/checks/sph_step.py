@@ -2,8 +2,8 @@
 
 The three functions build on each other: ``my_density`` (the summation density with the
 h-rho iteration and Omega, mirror ghosts at both walls), ``my_derivatives`` (equations (4),
-(5), (6), (7) and (8) of lesson 11 with the ghosts) and ``my_shock_tube`` (the kick-drift-kick
-run of the 112-particle Sod tube). Each is compared with the library's own step
+(5), (6), (7) and (8) of lesson 11 with the ghosts) and ``my_run`` (the kick-drift-kick
+run, checked on the 112-particle Sod tube). Each is compared with the library's own step
 (``sph_lib.hydro``), which the student may not call.
 
 Tolerances. The h-rho iteration stops when a step is below 1e-6 h, so the h it returns
@@ -290,10 +290,11 @@ def _first_step() -> float:
 def _run_result(
     function: Callable[..., Any], t_end: float
 ) -> tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
-    call = f"{function.__name__}({N_LEFT}, {t_end:.6g})"
-    result = _call(function, N_LEFT, t_end, shown=f"{N_LEFT}, {t_end:.6g}")
-    parts = _arrays(function, result, call, N_LEFT + 12, "x, v, rho, u, steps")
-    x, v, rho, u = (_as_float_array(function, p, call, (N_LEFT + 12,)) for p in parts[:4])
+    x, v, u, m, h = _start()
+    call = f"{function.__name__}(x, v, u, m, h, {t_end:.6g}) on the Sod tube"
+    result = _call(function, x, v, u, m, h, t_end, shown=f"x, v, u, m, h, {t_end:.6g}")
+    parts = _arrays(function, result, call, x.size, "x, v, rho, u, steps")
+    x, v, rho, u = (_as_float_array(function, p, call, x.shape) for p in parts[:4])
     steps = _integer(parts[4], call, "the number of steps, an int, as the fifth result")
     order = np.argsort(x, kind="stable")
     return call, x[order], v[order], rho[order], u[order], steps
@@ -306,10 +307,12 @@ _RUN_HINT = (
 )
 
 
-def check_sph_run(my_shock_tube: Callable[..., Any]) -> None:
-    """Check ``my_shock_tube(n_left, t_end)``: (x, v, rho, u, steps) of the student's own run.
+def check_sph_run(my_run: Callable[..., Any]) -> None:
+    """Check ``my_run(x, v, u, m, h, t_end)``: (x, v, rho, u, steps) of the student's own run.
 
-    First one step (t_end = the first time step), then the whole run to t = 0.2, each against
+    The Sod tube of ``run_shock_tube`` at t = 0 (100 + 12 particles of mass 0.005, v = 0,
+    u = 2.5 and 2, h = 1.2 spacings) goes in. First one step (t_end = the first time step), then
+    the whole run to t = 0.2, each against
     ``run_shock_tube`` with the same settings (112 particles, alpha = 1, beta = 2,
     alpha_u = 1, C = 0.3) to 1e-7 of each field's largest value; then prints the run's L1
     errors against the exact solution next to the library's.
@@ -321,15 +324,15 @@ def check_sph_run(my_shock_tube: Callable[..., Any]) -> None:
         (the time step rule or the landing on t_end), the fields off after the run.
     """
     _refuse_shortcuts(
-        my_shock_tube,
+        my_run,
         _FORBIDDEN,
-        "write the set-up and the kick-drift-kick loop yourself, calling your my_derivatives",
+        "write the kick-drift-kick loop yourself, calling your my_derivatives",
         (*_ALLOWED, "your my_derivatives and my_density"),
     )
     first = _first_step()
     for t_end in (first, 0.2):
         library = _library_run(t_end)
-        call, x, v, rho, u, steps = _run_result(my_shock_tube, t_end)
+        call, x, v, rho, u, steps = _run_result(my_run, t_end)
         if steps != library.steps:
             what = "one step" if t_end == first else f"{library.steps} steps"
             raise CheckFailed(
