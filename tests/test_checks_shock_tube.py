@@ -1,4 +1,4 @@
-"""The lesson-10 checks: the notebook's solutions pass, the usual slips get their sentence."""
+"""The lesson-11 checks: the notebook's solutions pass, the usual slips get their sentence."""
 
 import math
 

@@ -946,7 +946,7 @@ DISSIPATION = {
 def shock_tube_runs(
     n_left: int = 100, times: Sequence[float] = (0.0, 0.05, 0.1, 0.15, 0.2)
 ) -> dict[str, ShockTubeRun]:
-    """Sod runs for each entry of :data:`DISSIPATION`, with snapshots at ``times`` (lesson 10).
+    """Sod runs for each entry of :data:`DISSIPATION`, with snapshots at ``times`` (lesson 12).
 
     Parameters
     ----------
@@ -970,7 +970,7 @@ def shock_tube_runs(
 def shock_tube_explorer(
     runs: Mapping[str, ShockTubeRun], t: float | None = None, dissipation: str | None = None
 ) -> Explorer:
-    """The Sod shock tube in four panels, SPH against exact, with a time slider (lesson 10).
+    """The Sod shock tube in four panels, SPH against exact, with a time slider (lesson 12).
 
     A slider over the runs' snapshot times and a dropdown over the runs (viscosity and
     conductivity on, or one of them off). Nothing is computed on a slider move: the runs are
