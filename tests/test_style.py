@@ -16,7 +16,6 @@ from sph_lib.course import alt_text, checks, editions, reports, widgets
 ROOT = Path(__file__).resolve().parents[1]
 
 
-
 def _defined_in(obj, module):
     """Whether obj is defined in module or, for a package (the checks), in one of its modules."""
     home = obj.__module__
@@ -44,8 +43,7 @@ MODULE_FUNCTIONS = [
     getattr(module, name)
     for module in NOTEBOOK_MODULES
     for name in module.__all__
-    if inspect.isfunction(getattr(module, name))
-    and _defined_in(getattr(module, name), module)
+    if inspect.isfunction(getattr(module, name)) and _defined_in(getattr(module, name), module)
 ]
 
 PUBLIC_FUNCTIONS = [

@@ -62,7 +62,7 @@ def check_mirror_density(my_mirror_density: Callable[[Any, float], Any]) -> None
         my_mirror_density,
         _DENSITY_SUMS,
         "build the ghosts and sum over particles and ghosts yourself",
-        ("sph.cubic_spline", "sph.M4", "your my_density of lesson 04"),
+        ("sph.cubic_spline", "sph.M4", "a density sum of your own, defined in this notebook"),
     )
     for x, eta in cases:
         h = smoothing_length(x, eta)
@@ -156,7 +156,7 @@ def check_shepard(my_shepard: Callable[[Any, float, Any], Any]) -> None:
         if order:
             raise CheckFailed(f"{call}: {order}")
         rho = density(x, h)
-        kernel_sum = density(x, h, volumes)
+        kernel_sum = density(x, h, m=volumes)
         self_w = float(M4(0.0, h))
         slips = {
             "the volume is taken at i: the denominator is sum_j V_j W_ij, with each "
