@@ -324,25 +324,3 @@ def test_time_step_slips_are_named_one_by_one(slip, message):
 def test_library_shortcuts_are_refused(check, shortcut, named):
     with pytest.raises(CheckFailed, match=rf"uses {named}.*which does the exercise for you"):
         check(shortcut)
-
-
-def test_star_pressure_that_goes_negative_is_told_to_keep_p_positive():
-    def unclamped(left, right, gamma):
-        def f(q):
-            return (
-                my_pressure_function(q, left[0], left[2], gamma)
-                + my_pressure_function(q, right[0], right[2], gamma)
-                + right[1]
-                - left[1]
-            )
-
-        p = 0.5 * (left[2] + right[2])
-        for _ in range(200):
-            new = p - f(p) / ((f(p + 1e-7 * p) - f(p)) / (1e-7 * p))  # no max(.., 1e-3 p)
-            if not new > 0 or abs(new - p) < 1e-12 * p:
-                return new
-            p = new
-        return p
-
-    with pytest.raises(CheckFailed, match=r"Toro's test 2; .*: keep p > 0, e\.g\. p = max"):
-        checks.check_star_pressure(unclamped)

@@ -205,11 +205,6 @@ def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
             ),
             "check f(p), its derivative and the stopping rule",
         )
-        if not got > 0:  # NaN or p <= 0: a Newton step overshot below zero
-            hint = (
-                "a Newton step took p to zero or below, where f_K is not defined: keep p > 0, "
-                "e.g. p = max(p_new, 1e-3 p)"
-            )
         shown, wanted = _distinct(got, expected)
         raise CheckFailed(
             f"{call} returned {shown} for Toro's test {k}; expected p* = {wanted}: {hint}"
