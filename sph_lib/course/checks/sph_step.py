@@ -152,6 +152,11 @@ def check_sph_density(my_density: Callable[..., Any]) -> None:
     Compared with the library's step on the Sod tube at t = 0 and on a disordered, moving tube,
     to 1e-8 relative. The library's hydro, density, adaptive and pair modules are refused.
 
+    Parameters
+    ----------
+    my_density : callable
+        The student's density, h and Omega for positions, one mass, starting h and eta.
+
     Raises
     ------
     CheckFailed
@@ -213,6 +218,11 @@ def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
     On a disordered, moving tube with mirror ghosts, first without dissipation, then with
     viscosity, then with conductivity too, so a mismatch names the term it is in; each to 1e-8
     of the largest value. The sign of the viscosity and of the conductivity is recognised.
+
+    Parameters
+    ----------
+    my_derivatives : callable
+        The student's rates and time step, calling their own ``my_density``.
 
     Raises
     ------
@@ -316,6 +326,11 @@ def check_sph_run(my_run: Callable[..., Any]) -> None:
     ``run_shock_tube`` with the same settings (112 particles, alpha = 1, beta = 2,
     alpha_u = 1, C = 0.3) to 1e-7 of each field's largest value; then prints the run's L1
     errors against the exact solution next to the library's.
+
+    Parameters
+    ----------
+    my_run : callable
+        The student's kick-drift-kick loop, calling their own ``my_derivatives``.
 
     Raises
     ------
