@@ -1,4 +1,4 @@
-"""The checks of lesson 10 (the Sod shock tube)."""
+"""The checks of lesson 11 (gas dynamics and the Riemann problem)."""
 
 from __future__ import annotations
 
@@ -296,7 +296,7 @@ def check_acceleration(my_acceleration: Callable[..., Any]) -> None:
                 for slip, why in _ACCELERATION_SLIPS.items()
                 if _close(got, _acceleration(int(i), x, *args[1:], m, slip), rel_tol=1e-8)
             ),
-            "check each factor of equation (10.5) against the text",
+            "check each factor of equation (11.4) against the text",
         )
         shown, wanted = _distinct(got, expected)
         raise CheckFailed(f"{call} returned {shown}; expected {wanted}: {hint}")
@@ -306,7 +306,7 @@ def check_acceleration(my_acceleration: Callable[..., Any]) -> None:
 def _time_step(
     x: np.ndarray, v: np.ndarray, c: np.ndarray, h: np.ndarray, courant: float, slip: str = ""
 ) -> float:
-    """The Courant time step of 10's exercise 4, or with one named slip."""
+    """The Courant time step of 11's exercise 4, or with one named slip."""
     r = x[:, None] - x[None, :]
     reach = (1.0 if slip == "reach h" else 2.0) * h[:, None]
     near = (np.abs(r) < reach) & ~np.eye(x.size, dtype=bool)
@@ -386,7 +386,7 @@ def check_time_step(my_time_step: Callable[..., Any]) -> None:
                 if _close(got, _time_step(x, v, c, h, 0.3, slip))
                 and not _close(_time_step(x, v, c, h, 0.3, slip), expected)
             ),
-            "dt = C min_a h_a / v_sig,a: check v_sig,a against equation (8)",
+            "dt = C min_a h_a / v_sig,a: check v_sig,a against equation (11.8)",
         )
         shown, wanted = _distinct(got, expected)
         raise CheckFailed(
