@@ -1,4 +1,4 @@
-"""SPH interpolation of any field and of its gradient (lesson 09).
+"""SPH interpolation of any field and of its gradient (lessons 09 and 10).
 
 The density sum is one case of a general rule. Any field A is first smoothed by the kernel,
 
@@ -18,22 +18,23 @@ the kernel, :math:`\\partial W_{ij} / \\partial x_i = (\\sigma / h^2)\\, w'(q_{i
 
 .. math::
 
-    \\text{plain:}\\quad (\\partial_x A)_i = \\sum_j V_j A_j \\partial_i W_{ij}      \\tag{9.3}
+    \\text{plain:}\\quad (\\partial_x A)_i = \\sum_j V_j A_j \\partial_i W_{ij}      \\tag{10.1}
 
     \\text{difference:}\\quad (\\partial_x A)_i = \\sum_j V_j (A_j - A_i) \\partial_i W_{ij}
-    \\tag{9.4}
+    \\tag{10.2}
 
     \\text{symmetric:}\\quad (\\partial_x A)_i = \\rho_i \\sum_j m_j
-    \\left(\\frac{A_i}{\\rho_i^2} + \\frac{A_j}{\\rho_j^2}\\right) \\partial_i W_{ij}  \\tag{9.5}
+    \\left(\\frac{A_i}{\\rho_i^2} + \\frac{A_j}{\\rho_j^2}\\right) \\partial_i W_{ij}  \\tag{10.3}
 
     \\text{linear:}\\quad (\\partial_x A)_i = \\frac{\\sum_j V_j (A_j - A_i) \\partial_i W_{ij}}
-    {\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}}                                     \\tag{9.6}
+    {\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}}                                     \\tag{10.4}
 
-(9.4) is exact for a constant field, (9.6) for a linear one as well, at any particle
-positions and at an open edge; (9.5) is the form of the momentum equation, whose pair forces
+(10.2) is exact for a constant field, (10.4) for a linear one as well, at any particle
+positions and at an open edge; (10.3) is the form of the momentum equation, whose pair forces
 are equal and opposite *only with one h for all particles*: with one h per particle (gather,
-:math:`\\partial_i W(r_{ij}, h_i)`) the pair terms no longer cancel and (9.5) does not conserve
-momentum (a conservative code symmetrises :math:`W_{ij}` or uses the grad-h form, lesson 10).
+:math:`\\partial_i W(r_{ij}, h_i)`) the pair terms no longer cancel and (10.3) does not conserve
+momentum (a conservative code symmetrises :math:`W_{ij}` or uses the grad-h form, lessons 11
+and 12).
 All sums use the pair walks of :mod:`sph_lib.pairs`.
 """
 
@@ -53,7 +54,7 @@ from .pairs import Term, pair_sums
 __all__ = ["CORRECTIONS", "GRADIENT_FORMS", "gradient", "interpolate"]
 
 GRADIENT_FORMS = ("plain", "difference", "symmetric", "linear")
-"""The forms of :func:`gradient`: equations (9.3) to (9.6)."""
+"""The forms of :func:`gradient`: equations (10.1) to (10.4)."""
 
 CORRECTIONS = ("none", "shepard", "linear")
 """Corrections of :func:`interpolate`: none, zeroth moment (Shepard), first moment (linear)."""
@@ -278,15 +279,15 @@ def gradient(
     boundary: str = "open",
     box: Any = (0.0, 1.0),
 ) -> np.ndarray:
-    """Estimate dA/dx at the particles, in one of the forms (9.3) to (9.6).
+    """Estimate dA/dx at the particles, in one of the forms (10.1) to (10.4).
 
     ``"plain"`` differentiates (9.2) as it stands; ``"difference"`` subtracts :math:`A_i`
     times the gradient of the partition of unity (exact for a constant field); ``"symmetric"``
     is the form of the SPH momentum equation, conservative (:math:`\\sum_i V_i (\\partial_x A)_i
     = 0` on a periodic box) only with a scalar ``h``: with one h per particle the pair terms
     :math:`\\partial_i W(r_{ij}, h_i)` and :math:`\\partial_j W(r_{ji}, h_j)` differ, and the total
-    is not 0 (use the grad-h momentum equation of lesson 10 for that); ``"linear"`` divides the
-    difference form by the discrete first moment
+    is not 0 (use the grad-h momentum equation of lessons 11 and 12 for that); ``"linear"``
+    divides the difference form by the discrete first moment
     :math:`\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}`, which is 1 for the integral but not for
     a sum, so that a linear field is exact everywhere (a particle with no neighbour in its
     support gets 0 there).
@@ -305,7 +306,7 @@ def gradient(
     rho : float or array_like, optional
         Densities, > 0; by default :func:`~sph_lib.density` with the same h, kernel, boundary.
     form : {"plain", "difference", "symmetric", "linear"}, default "difference"
-        Which of (9.3) to (9.6).
+        Which of (10.1) to (10.4).
     kernel : Kernel or str, default M4
         Smoothing kernel (its dw/dq).
     boundary : {"open", "mirror", "periodic"}, default "open"

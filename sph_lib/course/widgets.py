@@ -630,11 +630,11 @@ FIELDS: dict[str, tuple[Callable[[np.ndarray], np.ndarray], Callable[[np.ndarray
 def interpolation_explorer(
     n: int = 50, eta: float = 1.2, field: str = "sine", form: str = "difference"
 ) -> Explorer:
-    """A field, its SPH interpolant and its SPH gradient in one of four forms (notebook 09).
+    """A field, its SPH interpolant and its SPH gradient in one of four forms (notebooks 09 and 10).
 
     Particles on the lattice ``uniform_positions(n)``, mass 1/n and the known volumes 1/n
     (rho = 1), open walls; h = eta / n. Top: A and equation (9.2); bottom: dA/dx and the
-    gradient form chosen, equations (9.3) to (9.6). The status line gives the largest gradient
+    gradient form chosen, equations (10.1) to (10.4). The status line gives the largest gradient
     error inside (more than 2h from a wall) and at the first particle.
 
     Parameters

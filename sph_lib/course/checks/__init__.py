@@ -27,12 +27,12 @@ from .density import check_density, check_density_field
 from .disorder import check_adaptive_h, check_bias_and_scatter, check_drho_dh
 from .edges import check_mirror_density, check_shepard
 from .engine import CheckFailed
-from .interpolation import (
+from .gradients import (
     check_convergence_order,
     check_difference_gradient,
     check_gradient_order,
-    check_interpolant,
 )
+from .interpolation import check_interpolant, check_shepard_interpolant
 from .kernel import check_kernel, check_normalisation
 from .kernels import check_kernel_shape, check_matched_eta
 from .neighbours import check_lattice_count, check_neighbours
@@ -69,6 +69,7 @@ __all__ = [
     "check_positions",
     "check_pressure_function",
     "check_shepard",
+    "check_shepard_interpolant",
     "check_smoothing_length",
     "check_star_pressure",
     "check_time_step",
