@@ -100,7 +100,15 @@ def test_assets_are_cached_outside_the_repository_and_pinned(monkeypatch, tmp_pa
         assert asset.integrity.startswith("sha512-")
 
 
-@pytest.mark.parametrize("name", ["01_particles_and_smoothing_length", "05_results_and_discussion"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "01_particles_and_smoothing_length",
+        "05_results_and_discussion",
+        "09_sph_interpolation",
+        "10_gradients_and_convergence",
+    ],
+)
 def test_every_lesson_has_a_title_and_a_summary(name):
     from pathlib import Path
 
