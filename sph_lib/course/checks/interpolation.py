@@ -204,9 +204,9 @@ def check_shepard_interpolant(my_shepard: Callable[..., Any]) -> None:
         call = f"{my_shepard.__name__}(<array of {x.size}>, {h:.6g}, A, m, rho)"
         result = _call(my_shepard, x.copy(), h, A.copy(), m.copy(), rho.copy())
         got = _field_result(call, my_shepard, result, x.size)
-        expected = interpolate(x, h, A, m, rho, correction="shepard")
-        plain = interpolate(x, h, A, m, rho)
-        unity = interpolate(x, h, np.ones(x.size), m, rho)
+        expected = interpolate(x, h, A, m=m, rho=rho, correction="shepard")
+        plain = interpolate(x, h, A, m=m, rho=rho)
+        unity = interpolate(x, h, np.ones(x.size), m=m, rho=rho)
         self_term = m / rho * float(M4(0.0, h))
         with np.errstate(divide="ignore", invalid="ignore"):  # a particle alone in its kernel
             no_self = (plain - self_term * A) / (unity - self_term)
@@ -214,16 +214,16 @@ def check_shepard_interpolant(my_shepard: Callable[..., Any]) -> None:
             "that is the plain interpolant (9.2): divide it by the zeroth moment "
             "sum_j (m_j / rho_j) W_ij": plain,
             "the denominator is the density sum sum_j m_j W_ij; it needs the volumes, "
-            "sum_j (m_j / rho_j) W_ij": plain / density(x, h, m),
+            "sum_j (m_j / rho_j) W_ij": plain / density(x, h, m=m),
             "the denominator sum_j W_ij has no volumes; it needs sum_j (m_j / rho_j) W_ij": (
-                plain / density(x, h, 1.0)
+                plain / density(x, h, m=1.0)
             ),
             "the volumes m_j / rho_j are missing from both sums": (
-                density(x, h, A) / density(x, h, 1.0)
+                density(x, h, m=A) / density(x, h, m=1.0)
             ),
             "the j = i term is missing (a particle is its own neighbour)": no_self,
             "sum over the given particles only: open walls, no periodic images or ghosts": (
-                interpolate(x, h, A, m, rho, boundary="periodic", correction="shepard")
+                interpolate(x, h, A, m=m, rho=rho, boundary="periodic", correction="shepard")
             ),
         }
         _field_mismatch(my_shepard, call, got, expected, case, slips, "your result", 1e-12)
