@@ -78,7 +78,7 @@ def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
             ),
             "the sign is flipped: dW/dx_i has the sign of r_ij = x_i - x_j": -expected,
             "A_i is not subtracted: that is the plain form (10.1)": gradient(
-                x, h, A, m, rho, form="plain"
+                x, h, A, m=m, rho=rho, form="plain"
             ),
             "the volume is taken at i (m_i / rho_i) instead of at j": (m / rho)
             * gradient(x, h, A, m=1.0, rho=1.0, form="difference"),

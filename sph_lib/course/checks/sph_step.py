@@ -375,7 +375,7 @@ def check_sph_run(my_run: Callable[..., Any]) -> None:
     p = 0.4 * rho * u
     mine = {
         "rho": np.mean(np.abs(rho[inside] - exact.rho)),
-        "v": np.mean(np.abs(v[inside] - exact.u)),
+        "v": np.mean(np.abs(v[inside] - exact.v)),
         "p": np.mean(np.abs(p[inside] - exact.p)),
         "u": np.mean(np.abs(u[inside] - exact.thermal_energy)),
     }
