@@ -130,8 +130,8 @@ def beyond(eta: float, max_exponent: int) -> None:
     for n in [10**k for k in range(4, max_exponent + 1)]:
         x = sph.jittered_positions(n, 0.3, seed=n)
         h = sph.smoothing_length(x, eta)
-        per_particle = sph.adaptive_smoothing_lengths(x, 1.0, eta).h
-        iterations = sph.adaptive_smoothing_lengths(x, 1.0, eta).iterations
+        per_particle = sph.adaptive_smoothing_lengths(x, m=1.0, eta=eta).h
+        iterations = sph.adaptive_smoothing_lengths(x, m=1.0, eta=eta).iterations
         times = {
             "open": median_time(lambda x=x, h=h: sph.density(x, h)),
             "mirror": median_time(lambda x=x, h=h: sph.density(x, h, boundary="mirror")),
@@ -144,7 +144,7 @@ def beyond(eta: float, max_exponent: int) -> None:
                 )
             ),
             "adaptive": median_time(
-                lambda x=x: sph.adaptive_smoothing_lengths(x, 1.0, eta), max_repeats=3
+                lambda x=x: sph.adaptive_smoothing_lengths(x, m=1.0, eta=eta), max_repeats=3
             ),
         }
         ratios = " ".join(f"{times[k] / times['open']:.1f}" for k in times if k != "open")

@@ -56,7 +56,7 @@ def one_size(n: int, eta: float, rounds: int) -> tuple[int, dict[str, float]]:
     """Iterations of the adaptive solve and the median of every column, for N = n."""
     x = sph.jittered_positions(n, 0.3, seed=n)
     h = sph.smoothing_length(x, eta)
-    solved = sph.adaptive_smoothing_lengths(x, 1.0, eta)
+    solved = sph.adaptive_smoothing_lengths(x, m=1.0, eta=eta)
     field = np.sin(2 * np.pi * x)
     rho = sph.density(x, h)
     same = np.full(n, h)
@@ -64,7 +64,7 @@ def one_size(n: int, eta: float, rounds: int) -> tuple[int, dict[str, float]]:
         "density": lambda: sph.density(x, h),
         "h_i = h": lambda: sph.density(x, same),
         "array h": lambda: sph.density(x, solved.h),
-        "adaptive": lambda: sph.adaptive_smoothing_lengths(x, 1.0, eta),
+        "adaptive": lambda: sph.adaptive_smoothing_lengths(x, m=1.0, eta=eta),
         "interp": lambda: sph.interpolate(x, h, field, rho=rho),
     }
     for form in sph.GRADIENT_FORMS:

@@ -25,6 +25,7 @@ from .density import (
     BOUNDARIES,
     DensitySweep,
     EdgeZone,
+    SweepRow,
     density,
     density_bruteforce,
     edge_zone,
@@ -34,6 +35,7 @@ from .density import (
     sweep_eta,
 )
 from .hydro import ShockTubeRun, l1_errors, run_shock_tube
+from .index import ParticleIndex
 from .interpolation import CORRECTIONS, GRADIENT_FORMS, gradient, interpolate
 from .io import read_results, write_results
 from .kernels import (
@@ -78,8 +80,10 @@ __all__ = [
     "DensitySweep",
     "EdgeZone",
     "Kernel",
+    "ParticleIndex",
     "RiemannSolution",
     "ShockTubeRun",
+    "SweepRow",
     "__version__",
     "adaptive_smoothing_lengths",
     "cubic_spline",

@@ -25,21 +25,20 @@ from typing import Any
 import numpy as np
 
 from ._validation import (
-    as_box,
     as_count,
     as_length_array,
     as_mass_array,
     as_masses,
-    as_positions,
     as_positive_scalar,
     as_real_array,
     check_mass_per_length,
 )
-from .density import _as_boundary, _with_ghosts, density
+from .density import _check_scales, _density_sorted
+from .index import ParticleIndex, as_index
 from .kernels import M4, Kernel, get_kernel
-from .neighbours import sorted_order, support_reach
+from .neighbours import support_reach
 from .pairs import BLOCK, Term, pair_sums
-from .particles import smoothing_length
+from .particles import _smoothing_length_sorted
 
 __all__ = ["AdaptiveSmoothing", "adaptive_smoothing_lengths", "newton_update"]
 
@@ -63,7 +62,7 @@ class AdaptiveSmoothing:
     iterations: int
 
 
-def newton_update(h: Any, rho: Any, drho_dh: Any, eta: float, m: Any = 1.0) -> np.ndarray:
+def newton_update(h: Any, rho: Any, drho_dh: Any, *, eta: float, m: Any = 1.0) -> np.ndarray:
     """One Newton-Raphson step for h (1D), clamped to [0.8 h, 1.2 h] as in Phantom.
 
     With :math:`f(h) = \\rho(h) - \\eta m / h` and :math:`f'(h) = \\partial\\rho/\\partial h
@@ -158,12 +157,12 @@ def _safeguarded_step(
 
 def adaptive_smoothing_lengths(
     x: Any,
+    *,
     m: Any = 1.0,
     eta: float = 1.2,
-    *,
     kernel: Kernel | str = M4,
-    boundary: str = "open",
-    box: Any = (0.0, 1.0),
+    boundary: str | None = None,
+    box: Any = None,
     tolerance: float = 1e-4,
     max_iterations: int = 100,
 ) -> AdaptiveSmoothing:
@@ -175,18 +174,18 @@ def adaptive_smoothing_lengths(
 
     Parameters
     ----------
-    x : array_like
-        Particle positions, at least two distinct, in any order.
+    x : array_like or ParticleIndex
+        Particle positions, at least two distinct, in any order, or an index of them.
     m : float or array_like, default 1.0
         One mass for all particles, or one per particle; > 0.
     eta : float, default 1.2
         The parameter of h = eta (m / rho).
     kernel : Kernel or str, default M4
         Smoothing kernel.
-    boundary : {"open", "mirror", "periodic"}, default "open"
-        Walls, as in :func:`~sph_lib.density`.
-    box : tuple of float, default (0.0, 1.0)
-        The walls, for ``"mirror"`` and ``"periodic"``.
+    boundary : {"open", "mirror", "periodic"}, optional
+        Walls, as in :func:`~sph_lib.density` (default "open", or the index's).
+    box : tuple of float, optional
+        The walls, for ``"mirror"`` and ``"periodic"`` (default (0.0, 1.0), or the index's).
     tolerance : float, default 1e-4
         Converged when the relative change of h in a step is below this.
     max_iterations : int, default 100
@@ -200,42 +199,68 @@ def adaptive_smoothing_lengths(
     Raises
     ------
     ValueError
-        On bad input, or when some particles have not converged: the message names them.
+        On bad input (the message names the argument and the value).
+    RuntimeError
+        When some particles have not converged within ``max_iterations`` to ``tolerance``:
+        the message names them (their indices in ``x``) and both settings.
+
+    Examples
+    --------
+    >>> from sph_lib import uniform_positions
+    >>> solved = adaptive_smoothing_lengths(uniform_positions(50), eta=2.0, boundary="periodic")
+    >>> round(float(solved.h[0]) * 50, 6), solved.iterations
+    (2.0, 1)
     """
-    x = as_positions(x, "x", minimum=2)
+    index = as_index(x, boundary, box, minimum=2)
     eta = as_positive_scalar(eta, "eta")
     tolerance = as_positive_scalar(tolerance, "tolerance")
     max_iterations = as_count(max_iterations, "max_iterations", minimum=1)
-    masses = np.broadcast_to(as_masses(m, x.size), x.shape).astype(float)
+    masses = np.broadcast_to(as_masses(m, index.size), index.x.shape).astype(float)
     if np.any(masses <= 0):
         raise ValueError("m must be > 0 for adaptive smoothing lengths (h = eta m / rho)")
     kernel = get_kernel(kernel)
-    boundary = _as_boundary(boundary)
-    box = as_box(box)
     self_term = kernel.normalisation(1) * float(kernel.shape(np.zeros(1))[0])
     if eta <= self_term:
         raise ValueError(
             f"eta must exceed the kernel's self-contribution sigma_1 w(0) = {self_term:.4g} "
             f"for h = eta m / rho to have a solution, got {eta!r}"
         )
-
-    if boundary == "open" and self_term * masses.sum() <= eta * masses.max():
+    if index.boundary == "open" and self_term * masses.sum() <= eta * masses.max():
         raise ValueError(
             f"x holds too few particles for eta = {eta!r}: with open walls rho_i tends to "
             f"sigma_1 w(0) M / h = {self_term * masses.sum():.4g} / h, never above "
             f"eta m_i / h = {eta * masses.max():.4g} / h, so h would grow without bound"
         )
+    h, rho, iterations = _solve(
+        index, index.to_sorted(masses), eta, kernel, tolerance, max_iterations
+    )
+    return AdaptiveSmoothing(
+        h=index.from_sorted(h), rho=index.from_sorted(rho), iterations=iterations
+    )
 
-    order = sorted_order(x)
-    xs = x if order is None else x[order]
-    ms = masses if order is None else masses[order]
+
+def _solve(
+    index: ParticleIndex,
+    ms: np.ndarray,
+    eta: float,
+    kernel: Kernel,
+    tolerance: float,
+    max_iterations: int,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The h solve on checked input, in sorted order: h, rho and the iterations made.
+
+    One index for the whole solve: the positions are sorted once, and the ghosts are built
+    once for the largest h a step can reach (a ghost beyond the reach adds exactly 0).
+    """
+    xs = index.sorted
     sigma = kernel.normalisation(1)
     # start from h_i = eta m_i / rho_i with rho_i the density at the exercise's one h: one cheap
     # pass (one kernel value per pair) that puts most particles a Newton step from the root
-    h_exercise = smoothing_length(xs, eta)
-    if boundary != "open":
-        h_exercise = min(h_exercise, (box[1] - box[0]) / kernel.support)
-    h = eta * ms / density(xs, h_exercise, ms, kernel=kernel, boundary=boundary, box=box)
+    h_exercise = _smoothing_length_sorted(xs, eta)
+    if index.boundary != "open":
+        h_exercise = min(h_exercise, (index.box[1] - index.box[0]) / kernel.support)
+    _check_scales(index, h_exercise, ms, None)
+    h = eta * ms / _density_sorted(index, h_exercise, ms, kernel)
     as_length_array(h, "m (the starting h_i = eta m_i / rho_i)")
     check_mass_per_length(ms, h)
 
@@ -249,17 +274,17 @@ def adaptive_smoothing_lengths(
     equal_masses = bool(np.all(ms == ms[0]))
     for iterations in range(1, max_iterations + 1):  # noqa: B007 - reported below
         # ghosts for the largest h a step can reach; they carry their originals' h
-        ghost_reach = 1.2 * kernel.support * float(h.max())
-        sources, source_masses, real = _with_ghosts(xs, ms, ghost_reach, boundary, box)
-        _, source_h, _ = _with_ghosts(xs, h, ghost_reach, boundary, box)
-        reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
-        weights = None if equal_masses else source_masses[np.newaxis]  # one mass: sum w alone
+        sources = index.sources(1.2 * kernel.support * float(h.max()))
+        real = sources.real
+        source_h = sources.spread(h)
+        reach = support_reach(source_h, kernel, sources.scale)
+        weights = None if equal_masses else sources.spread(ms)[np.newaxis]  # one mass: sum w
         dense = active.size == xs.size  # every particle active: slices, no index lists
         h_a = h if dense else h[active]
         columns = real if dense else active + real.start
         # while more than half are active, whole blocks are cheaper than index lists
         targets = real if 2 * active.size > xs.size else columns
-        sums, q_dw_sums = pair_sums(sources, weights, 1.0 / source_h, reach, terms, targets)[
+        sums, q_dw_sums = pair_sums(sources.x, weights, 1.0 / source_h, reach, terms, targets)[
             :, columns
         ] * (ms[0] if weights is None else 1.0)
         done = np.empty(active.size, dtype=bool)
@@ -281,26 +306,23 @@ def adaptive_smoothing_lengths(
         if active.size == 0:
             break
     if active.size:
-        shown = ", ".join(str(int(i if order is None else order[i])) for i in active[:8])
+        shown = ", ".join(str(int(i)) for i in index.order[active[:8]])
         more = "" if active.size <= 8 else f" and {active.size - 8} more"
-        raise ValueError(
-            f"adaptive_smoothing_lengths did not converge for {active.size} particle(s) of x "
-            f"(indices {shown}{more}) in max_iterations={max_iterations}"
+        raise RuntimeError(
+            f"adaptive_smoothing_lengths did not converge: h_i = eta m_i / rho_i for "
+            f"{active.size} particle(s) of x (indices {shown}{more}) still changed by more "
+            f"than tolerance={tolerance!r} after max_iterations={max_iterations}"
         )
     # the density with the final h, for every particle
-    ghost_reach = kernel.support * float(h.max())
-    sources, source_masses, real = _with_ghosts(xs, ms, ghost_reach, boundary, box)
-    _, source_h, _ = _with_ghosts(xs, h, ghost_reach, boundary, box)
-    reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
+    sources = index.sources(kernel.support * float(h.max()))
+    source_h = sources.spread(h)
+    reach = support_reach(source_h, kernel, sources.scale)
+    real = sources.real
     rho = (
         sigma
         / h
-        * pair_sums(sources, source_masses[np.newaxis], 1.0 / source_h, reach, terms[:1], real)[
-            0, real
-        ]
+        * pair_sums(
+            sources.x, sources.spread(ms)[np.newaxis], 1.0 / source_h, reach, terms[:1], real
+        )[0, real]
     )
-    if order is not None:
-        h_out, rho_out = np.empty_like(h), np.empty_like(rho)
-        h_out[order], rho_out[order] = h, rho
-        h, rho = h_out, rho_out
-    return AdaptiveSmoothing(h=h, rho=rho, iterations=iterations)
+    return h, rho, iterations

@@ -15,6 +15,7 @@ from typing import NoReturn
 
 from ._validation import SCALE_MAX, SCALE_MIN, as_count, as_positive_scalar, check_allocation
 from .density import DensitySweep, sweep_eta
+from .index import ParticleIndex
 from .io import atomic_write, write_results
 from .neighbours import neighbour_counts
 from .particles import uniform_positions
@@ -123,11 +124,14 @@ def _summary(sweep: DensitySweep) -> list[str]:
         f"{'eta':>6} {'h':>11} {'neighbours':>11} {'rho(edge)':>11} {'rho(middle)':>12} "
         f"{'edge/middle':>12}",
     ]
-    for eta, h, edge, middle in sweep.edge_and_interior():
-        count = int(neighbour_counts(sweep.x, h, kernel=sweep.kernel)[sweep.n // 2])
+    index = ParticleIndex(sweep.x)  # sorted once for every eta's count
+    for row in sweep.edge_and_interior():
+        count = int(neighbour_counts(index, row.h, kernel=sweep.kernel)[sweep.n // 2])
+        edge, middle = row.rho_edge, row.rho_interior
         ratio = edge / middle if middle > 0 else float("nan")
         lines.append(
-            f"{eta:>6g} {h:>11.5g} {count:>11d} {edge:>11.4f} {middle:>12.4f} {ratio:>12.4f}"
+            f"{row.eta:>6g} {row.h:>11.5g} {count:>11d} {edge:>11.4f} {middle:>12.4f} "
+            f"{ratio:>12.4f}"
         )
     return lines
 

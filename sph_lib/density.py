@@ -23,7 +23,6 @@ import numpy as np
 from ._validation import (
     _is_text,
     as_box,
-    as_choice,
     as_count,
     as_masses,
     as_positions,
@@ -34,15 +33,17 @@ from ._validation import (
     check_resolved,
     ndim,
 )
+from .index import BOUNDARIES, ParticleIndex, as_index
 from .kernels import M4, Kernel, ShapeFunction, get_kernel
-from .neighbours import sorted_order, support_reach
+from .neighbours import support_reach
 from .pairs import BLOCK, Term, pair_sums
-from .particles import smoothing_length
+from .particles import _smoothing_length_sorted
 
 __all__ = [
     "BOUNDARIES",
     "DensitySweep",
     "EdgeZone",
+    "SweepRow",
     "density",
     "density_bruteforce",
     "edge_zone",
@@ -52,19 +53,16 @@ __all__ = [
     "sweep_eta",
 ]
 
-BOUNDARIES = ("open", "mirror", "periodic")
-"""Boundary treatments of :func:`density`: none, ghosts mirrored at the walls, or wrapped."""
-
 
 def density(
     x: Any,
     h: Any,
-    m: Any = 1.0,
     *,
+    m: Any = 1.0,
     kernel: Kernel | str = M4,
     at: Any = None,
-    boundary: str = "open",
-    box: Any = (0.0, 1.0),
+    boundary: str | None = None,
+    box: Any = None,
 ) -> np.ndarray:
     """SPH density :math:`\\rho_i = \\sum_j m_j W(|x_i - x_j|, h)` (exercise, equation 1).
 
@@ -80,8 +78,9 @@ def density(
 
     Parameters
     ----------
-    x : array_like
-        Particle positions, in any order.
+    x : array_like or ParticleIndex
+        Particle positions, in any order, or a :class:`~sph_lib.ParticleIndex` of them (sorted
+        once, its ghosts built once, for several calls).
     h : float or array_like
         Smoothing length, > 0 (for example from :func:`~sph_lib.smoothing_length`), or one per
         particle (for example from :func:`~sph_lib.adaptive_smoothing_lengths`).
@@ -91,10 +90,12 @@ def density(
         Smoothing kernel W (equations 2 and 3 for M4), used with its 1D normalisation.
     at : array_like, optional
         Points at which to evaluate the density instead of at the particles (one h only).
-    boundary : {"open", "mirror", "periodic"}, default "open"
-        Treatment of the walls of ``box``; ``"open"`` is the exercise's (no ghosts).
-    box : tuple of float, default (0.0, 1.0)
+    boundary : {"open", "mirror", "periodic"}, optional
+        Treatment of the walls of ``box``; ``"open"`` (the default) is the exercise's (no
+        ghosts). With an index: its own (a different one is refused).
+    box : tuple of float, optional
         The walls (a, b), used by ``"mirror"`` and ``"periodic"``; the particles must lie in it.
+        Default (0.0, 1.0), or the index's.
 
     Returns
     -------
@@ -122,113 +123,72 @@ def density(
     >>> round(float(density(x, smoothing_length(x, 2.0))[50]), 9)
     100.0
     """
-    x = as_positions(x, "x", minimum=1)
-    h = as_smoothing_lengths(h, x.size)
-    masses = as_masses(m, x.size)
+    index = as_index(x, boundary, box)
+    h = as_smoothing_lengths(h, index.size)
+    masses = as_masses(m, index.size)
     kernel = get_kernel(kernel)
-    boundary = _as_boundary(boundary)
     targets = None if at is None else as_positions(at, "at", minimum=1)
     per_particle = np.ndim(h) != 0
     if per_particle and targets is not None:
         raise ValueError("h must be a single smoothing length when at= is given, got an array")
-    _check_scales(x, h, masses, targets, boundary, box)
-
-    order = sorted_order(x)
-    xs = x if order is None else x[order]
-    ms = masses if np.ndim(masses) == 0 or order is None else masses[order]
-    hs = h[order] if per_particle and order is not None else h
-    box = as_box(box)
-    sources, source_masses, real = _with_ghosts(
-        xs, ms, kernel.support * float(np.max(hs)), boundary, box
-    )
-    sigma = kernel.normalisation(1)
-    scale = float(np.max(np.abs(sources)))
-
+    _check_scales(index, h, masses, targets)
     if targets is not None:
-        scale = max(scale, float(np.max(np.abs(targets))))
-        reach = support_reach(h, kernel, scale)
-        sums = _sums_at_points(sources, source_masses, targets, 1.0 / h, kernel.shape, reach)
-        return (sigma / h) * sums
-    if per_particle:
-        _, source_h, _ = _with_ghosts(xs, hs, kernel.support * float(np.max(hs)), boundary, box)
-        sums = (sigma / hs) * _kernel_sums(sources, source_masses, source_h, kernel, scale)[real]
-    else:
-        sums = (sigma / h) * _kernel_sums(sources, source_masses, h, kernel, scale)[real]
-    if order is None:
-        return sums
-    rho = np.empty_like(sums)
-    rho[order] = sums
-    return rho
+        return _density_at(index, h, masses, kernel, targets)
+    rho = _density_sorted(index, index.to_sorted(h), index.to_sorted(masses), kernel)
+    return index.from_sorted(rho)
 
 
-def _as_boundary(boundary: Any) -> str:
-    return as_choice(boundary, "boundary", BOUNDARIES)
+def _density_sorted(
+    index: ParticleIndex, hs: float | np.ndarray, ms: float | np.ndarray, kernel: Kernel
+) -> np.ndarray:
+    """Equation (1) on checked input in sorted order: h and m sorted (or scalars), rho sorted.
+
+    The library's own calls (the h solve, interpolation, Shepard) come here, not to
+    :func:`density`: the input is not checked, sorted or given ghosts again.
+    """
+    sources = index.sources(kernel.support * float(np.max(hs)))
+    sums = _kernel_sums(sources.x, sources.spread(ms), sources.spread(hs), kernel, sources.scale)[
+        sources.real
+    ]
+    return (kernel.normalisation(1) / hs) * sums
+
+
+def _density_at(
+    index: ParticleIndex,
+    h: float,
+    masses: float | np.ndarray,
+    kernel: Kernel,
+    targets: np.ndarray,
+) -> np.ndarray:
+    """Equation (1) at the points ``targets`` (one h), on checked input."""
+    sources = index.sources(kernel.support * h)
+    scale = max(sources.scale, float(np.max(np.abs(targets))))
+    reach = support_reach(h, kernel, scale)
+    source_masses = sources.spread(index.to_sorted(masses))
+    sums = _sums_at_points(sources.x, source_masses, targets, 1.0 / h, kernel.shape, reach)
+    return (kernel.normalisation(1) / h) * sums
 
 
 def _check_scales(
-    x: np.ndarray,
+    index: ParticleIndex,
     h: float | np.ndarray,
     masses: float | np.ndarray,
     targets: np.ndarray | None,
-    boundary: str,
-    box: Any,
 ) -> None:
     """Refuse an h the positions (with ``at`` and any ghosts) cannot resolve, or tiny m / h."""
-    scale, where = float(np.max(np.abs(x))), ["x"]
+    scale, where = index.scale, ["x"]
     if targets is not None:
         scale, where = max(scale, float(np.max(np.abs(targets)))), [*where, "at"]
-    if boundary != "open":
-        a, b = as_box(box)
+    if index.boundary != "open":
+        a, b = index.box
         scale = max(scale, abs(2 * a - b), abs(2 * b - a))  # ghosts lie in [2a - b, 2b - a]
         where.append("box")
     check_resolved(scale, float(np.min(h)), where=" and ".join(where))
     check_mass_per_length(masses, h)
 
 
-def _with_ghosts(
-    xs: np.ndarray,
-    ms: float | np.ndarray,
-    reach: float,
-    boundary: str,
-    box: tuple[float, float],
-) -> tuple[np.ndarray, float | np.ndarray, slice]:
-    """Sorted positions and masses with the ghosts of ``boundary``, and the slice of the real ones.
-
-    Only particles within ``reach`` of a wall get a ghost. Mirror ghosts are reflected across
-    the nearer wall (2a - x, 2b - x); periodic ghosts are copies shifted by the box length.
-    """
-    if boundary == "open":
-        return xs, ms, slice(0, xs.size)
-    a, b = box
-    length = b - a
-    if xs[0] < a or xs[-1] > b:
-        raise ValueError(
-            f"x must lie in box [{a!r}, {b!r}] for boundary={boundary!r}, "
-            f"got positions from {float(xs[0])!r} to {float(xs[-1])!r}"
-        )
-    if reach > length:
-        raise ValueError(
-            f"h is too large for boundary={boundary!r}: the kernel reaches {reach!r}, "
-            f"more than the box length {length!r}"
-        )
-    near_a = np.flatnonzero(xs < a + reach)
-    near_b = np.flatnonzero(xs > b - reach)
-    if boundary == "mirror":
-        left, right = near_a[::-1], near_b[::-1]
-        ghosts = (2 * a - xs[left], 2 * b - xs[right])
-    else:
-        left, right = near_b, near_a
-        ghosts = (xs[left] - length, xs[right] + length)
-    sources = np.concatenate([ghosts[0], xs, ghosts[1]])
-    if np.ndim(ms) == 0:
-        masses: float | np.ndarray = ms
-    else:
-        masses = np.concatenate([ms[left], ms, ms[right]])
-    return sources, masses, slice(ghosts[0].size, ghosts[0].size + xs.size)
-
-
 def ghost_positions(
-    x: Any, reach: Any, boundary: str = "mirror", box: Any = (0.0, 1.0)
+    x: Any, reach: Any, *, boundary: str | None = "mirror", box: Any = None
 ) -> np.ndarray:
     """The ghost particles :func:`density` adds for ``boundary``: those within ``reach`` of a wall.
 
@@ -263,13 +223,15 @@ def ghost_positions(
     >>> ghost_positions([0.05, 0.15, 0.5, 0.95], 0.12).tolist()
     [-0.05, 1.05]
     """
-    xs = np.sort(as_positions(x, "x", minimum=1))
     reach = as_positive_scalar(reach, "reach")
-    a, b = as_box(box)
+    index = as_index(x, "mirror" if boundary is None else boundary, box)
+    a, b = index.box
     if reach > b - a:
         raise ValueError(f"reach must be at most the box length {b - a!r}, got {reach!r}")
-    sources, _, real = _with_ghosts(xs, 1.0, reach, _as_boundary(boundary), (a, b))
-    return np.concatenate([sources[: real.start], sources[real.stop :]])
+    if index.boundary == "open":
+        return np.empty(0)
+    sources = index.sources(reach)
+    return np.concatenate([sources.x[: sources.real.start], sources.x[sources.real.stop :]])
 
 
 def _kernel_sums(
@@ -332,12 +294,12 @@ def _sums_at_points(
 def shepard_density(
     x: Any,
     h: Any,
-    m: Any = 1.0,
     *,
+    m: Any = 1.0,
     volumes: Any = None,
     kernel: Kernel | str = M4,
-    boundary: str = "open",
-    box: Any = (0.0, 1.0),
+    boundary: str | None = None,
+    box: Any = None,
 ) -> np.ndarray:
     """Shepard-normalised density :math:`\\sum_j m_j W_{ij} / \\sum_j V_j W_{ij}` (Shepard 1968).
 
@@ -358,8 +320,8 @@ def shepard_density(
 
     Parameters
     ----------
-    x : array_like
-        Particle positions, in any order.
+    x : array_like or ParticleIndex
+        Particle positions, in any order, or an index of them.
     h : float or array_like
         Smoothing length, or one per particle.
     m : float or array_like, default 1.0
@@ -370,10 +332,10 @@ def shepard_density(
         :func:`density`.
     kernel : Kernel or str, default M4
         Smoothing kernel.
-    boundary : {"open", "mirror", "periodic"}, default "open"
-        Passed to :func:`density` for both sums.
-    box : tuple of float, default (0.0, 1.0)
-        The walls, for ``"mirror"`` and ``"periodic"``.
+    boundary : {"open", "mirror", "periodic"}, optional
+        As in :func:`density`, for both sums (default "open", or the index's).
+    box : tuple of float, optional
+        The walls, for ``"mirror"`` and ``"periodic"`` (default (0.0, 1.0), or the index's).
 
     Returns
     -------
@@ -396,15 +358,23 @@ def shepard_density(
     >>> [round(float(v), 9) for v in shepard_density(x, h, volumes=1 / 100)[:3] / 100]
     [1.0, 1.0, 1.0]
     """
-    options = {"kernel": kernel, "boundary": boundary, "box": box}
-    rho = density(x, h, m, **options)
+    index = as_index(x, boundary, box)
+    h = as_smoothing_lengths(h, index.size)
+    masses = as_masses(m, index.size)
+    kernel = get_kernel(kernel)
+    if volumes is not None:
+        volumes = as_smoothing_lengths(volumes, index.size, "volumes")
+    _check_scales(index, h, masses, None)
+    hs, ms = index.to_sorted(h), index.to_sorted(masses)
+    rho = _density_sorted(index, hs, ms, kernel)
     if volumes is None:
-        masses = np.broadcast_to(as_masses(m, rho.size), rho.shape)
-        volumes = np.divide(masses, rho, out=np.zeros_like(rho), where=rho > 0)
+        ms_all = np.broadcast_to(ms, rho.shape)
+        vs: float | np.ndarray = np.divide(ms_all, rho, out=np.zeros_like(rho), where=rho > 0)
     else:
-        volumes = as_smoothing_lengths(volumes, rho.size, "volumes")
-    kernel_sum = density(x, h, volumes, **options)
-    return np.divide(rho, kernel_sum, out=np.zeros_like(rho), where=kernel_sum > 0)
+        vs = index.to_sorted(volumes)
+    kernel_sum = _density_sorted(index, hs, vs, kernel)
+    shepard = np.divide(rho, kernel_sum, out=np.zeros_like(rho), where=kernel_sum > 0)
+    return index.from_sorted(shepard)
 
 
 _TOP_HAT_POINTS_MAX = 10**7
@@ -481,8 +451,8 @@ def smoothed_top_hat(
 def density_bruteforce(
     x: Any,
     h: float,
-    m: Any = 1.0,
     *,
+    m: Any = 1.0,
     kernel: Kernel | str = M4,
     at: Any = None,
 ) -> np.ndarray:
@@ -522,7 +492,8 @@ def density_bruteforce(
     if np.ndim(h) != 0 and at is not None:
         raise ValueError("h must be a single smoothing length when at= is given, got an array")
     targets = x if at is None else as_positions(at, "at", minimum=1)
-    _check_scales(x, h, masses, None if at is None else targets, "open", None)
+    index = ParticleIndex._checked(x, "open", (0.0, 1.0))
+    _check_scales(index, h, masses, None if at is None else targets)
     h_i = np.broadcast_to(h, targets.shape)
     rho = np.empty(targets.size)
     for i, x_i in enumerate(targets):
@@ -563,25 +534,52 @@ class DensitySweep:
         """Number of particles."""
         return int(self.x.size)
 
-    def edge_and_interior(self) -> list[tuple[float, float, float, float]]:
-        """Return, per eta, ``(eta, h, rho at the first particle, rho at the middle one)``.
+    def edge_and_interior(self) -> list[SweepRow]:
+        """Return, per eta, the smoothing length and the density at the edge and the middle.
 
         Returns
         -------
-        list of tuple
-            One ``(eta, h, rho_edge, rho_interior)`` per eta; the middle particle is the one
-            nearest the centre of the particle set.
+        list of SweepRow
+            One row per eta; the middle particle is the one nearest the centre of the
+            particle set.
         """
         centre = 0.5 * (self.x[0] + self.x[-1])
         middle = int(np.argmin(np.abs(self.x - centre)))
         return [
-            (eta, h, float(self.rho[0, k]), float(self.rho[middle, k]))
+            SweepRow(
+                eta=eta,
+                h=h,
+                rho_edge=float(self.rho[0, k]),
+                rho_interior=float(self.rho[middle, k]),
+            )
             for k, (eta, h) in enumerate(zip(self.etas, self.smoothing_lengths, strict=True))
         ]
 
 
+@dataclass(frozen=True)
+class SweepRow:
+    """One eta of a :class:`DensitySweep`: h and the density at the first and middle particle.
+
+    Parameters
+    ----------
+    eta : float
+        The parameter of h.
+    h : float
+        The smoothing length it gives.
+    rho_edge : float
+        The density of the first particle.
+    rho_interior : float
+        The density of the particle nearest the centre.
+    """
+
+    eta: float
+    h: float
+    rho_edge: float
+    rho_interior: float
+
+
 def sweep_eta(
-    x: Any, etas: float | Iterable[float], m: float = 1.0, *, kernel: Kernel | str = M4
+    x: Any, etas: float | Iterable[float], *, m: float = 1.0, kernel: Kernel | str = M4
 ) -> DensitySweep:
     """Run the exercise for several eta: h from eta, then the density of every particle.
 
@@ -620,8 +618,11 @@ def sweep_eta(
             f"m must be a single mass for a sweep, got an array of shape {np.shape(m)}"
         )
     kernel = get_kernel(kernel)
-    hs = tuple(smoothing_length(x, eta) for eta in eta_values)
-    rho = np.column_stack([density(x, h, mass, kernel=kernel) for h in hs])
+    index = ParticleIndex._checked(x, "open", (0.0, 1.0))
+    hs = tuple(_smoothing_length_sorted(x, eta) for eta in eta_values)
+    for h in hs:
+        _check_scales(index, h, mass, None)
+    rho = np.column_stack([_density_sorted(index, h, mass, kernel) for h in hs])
     return DensitySweep(
         x=x, etas=tuple(eta_values), smoothing_lengths=hs, rho=rho, kernel=kernel, mass=float(mass)
     )

@@ -44,10 +44,11 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_box, as_masses, as_positions, as_smoothing_lengths
-from .density import _as_boundary, _sums_at_points, _with_ghosts, density
+from ._validation import as_masses, as_positions, as_smoothing_lengths
+from .density import _check_scales, _density_sorted, _sums_at_points
+from .index import ParticleIndex, as_index
 from .kernels import M4, Kernel, get_kernel
-from .neighbours import sorted_order, support_reach
+from .neighbours import support_reach
 from .pairs import Term, pair_sums
 
 __all__ = ["CORRECTIONS", "GRADIENT_FORMS", "gradient", "interpolate"]
@@ -77,64 +78,45 @@ def _as_choice(value: Any, choices: Sequence[str], name: str) -> str:
 
 
 def _prepare(
-    x: Any, h: Any, A: Any, m: Any, rho: Any, kernel: Kernel | str, boundary: str, box: Any
-) -> tuple[np.ndarray, float | np.ndarray, np.ndarray, np.ndarray, np.ndarray, Kernel]:
-    """The inputs checked as :func:`~sph_lib.density` checks them, masses and rho per particle."""
-    x = as_positions(x, "x", minimum=1)
-    h = as_smoothing_lengths(h, x.size)
-    masses = np.broadcast_to(as_masses(m, x.size), x.shape).astype(float)
-    field = _as_field(A, x.size)
+    x: Any, h: Any, A: Any, m: Any, rho: Any, kernel: Kernel | str, boundary: Any, box: Any
+) -> tuple[ParticleIndex, float | np.ndarray, np.ndarray, np.ndarray, np.ndarray, Kernel]:
+    """The door: the inputs checked as :func:`~sph_lib.density` checks them, once.
+
+    Returns the index and h, the field, the masses and rho per particle, all in *sorted*
+    order (h a scalar or sorted), and the kernel.
+    """
+    index = as_index(x, boundary, box)
+    h = as_smoothing_lengths(h, index.size)
+    masses = np.broadcast_to(as_masses(m, index.size), index.x.shape).astype(float)
+    field = _as_field(A, index.size)
     kernel = get_kernel(kernel)
-    _as_boundary(boundary)
-    as_box(box)
-    if rho is None:
-        rho = density(x, h, masses, kernel=kernel, boundary=boundary, box=box)
-    else:
-        rho = np.broadcast_to(as_smoothing_lengths(rho, x.size, "rho"), x.shape)
+    if rho is not None:
+        rho = np.broadcast_to(as_smoothing_lengths(rho, index.size, "rho"), index.x.shape)
+    _check_scales(index, h, masses, None)
+    hs, ms = index.to_sorted(h), index.to_sorted(masses)
+    rho = _density_sorted(index, hs, ms, kernel) if rho is None else index.to_sorted(rho)
     if np.any(rho <= 0):
         raise ValueError("rho must be > 0 at every particle (the volumes are m / rho), got 0")
-    return x, h, field, masses, rho, kernel
+    return index, hs, index.to_sorted(field), ms, rho, kernel
 
 
 def _particle_sums(
-    x: np.ndarray,
-    h: float | np.ndarray,
+    index: ParticleIndex,
+    hs: float | np.ndarray,
     rows: np.ndarray,
     terms: Sequence[Term],
     kernel: Kernel,
-    boundary: str,
-    box: Any,
 ) -> np.ndarray:
-    """The sums of ``terms`` (weights ``rows``, one column per particle) at every particle.
+    """The sums of ``terms`` (weights ``rows``, sorted order) at every particle, sorted order.
 
-    The particles are sorted, ghosts added for ``boundary`` (carrying the weights, and the h,
-    of their originals) and the sums returned in the order of ``x``, shape (terms, particles).
+    The ghosts of the index's boundary carry the weights, and the h, of their parents.
     """
-    order = sorted_order(x)
-    xs = x if order is None else x[order]
-    rows_s = rows if order is None else rows[:, order]
-    hs = h if np.ndim(h) == 0 or order is None else h[order]
-    if boundary == "open":
-        sources, index, real = xs, None, slice(0, xs.size)
-    else:
-        ghost_reach = kernel.support * float(np.max(hs))
-        sources, index, real = _with_ghosts(
-            xs, np.arange(xs.size, dtype=float), ghost_reach, boundary, as_box(box)
-        )
-    if sources.size == xs.size:  # no ghosts
-        source_h, source_rows = hs, rows_s
-    else:
-        index = np.asarray(index, dtype=np.intp)
-        source_h = hs if np.ndim(hs) == 0 else hs[index]
-        source_rows = rows_s[:, index]
-    reach = support_reach(source_h, kernel, float(np.max(np.abs(sources))))
-    targets = None if np.ndim(hs) == 0 else real
-    sums = pair_sums(sources, source_rows, 1.0 / source_h, reach, terms, targets)[:, real]
-    if order is None:
-        return sums
-    out = np.empty_like(sums)
-    out[:, order] = sums
-    return out
+    sources = index.sources(kernel.support * float(np.max(hs)))
+    source_h = sources.spread(hs)
+    reach = support_reach(source_h, kernel, sources.scale)
+    targets = None if np.ndim(hs) == 0 else sources.real
+    sums = pair_sums(sources.x, sources.spread(rows), 1.0 / source_h, reach, terms, targets)
+    return sums[:, sources.real]
 
 
 def _shapes(kernel: Kernel) -> dict[str, Any]:
@@ -153,13 +135,13 @@ def interpolate(
     x: Any,
     h: Any,
     A: Any,
+    *,
     m: Any = 1.0,
     rho: Any = None,
-    *,
     kernel: Kernel | str = M4,
     at: Any = None,
-    boundary: str = "open",
-    box: Any = (0.0, 1.0),
+    boundary: str | None = None,
+    box: Any = None,
     correction: str = "none",
 ) -> np.ndarray:
     """SPH estimate of the field A: :math:`\\sum_j (m_j / \\rho_j) A_j W(x - x_j, h)` (9.2).
@@ -174,8 +156,8 @@ def interpolate(
 
     Parameters
     ----------
-    x : array_like
-        Particle positions, in any order.
+    x : array_like or ParticleIndex
+        Particle positions, in any order, or an index of them.
     h : float or array_like
         Smoothing length, > 0, or one per particle (gather form, :math:`W(r_{ij}, h_i)`).
     A : array_like
@@ -190,10 +172,11 @@ def interpolate(
     at : array_like, optional
         Points at which to evaluate the estimate instead of at the particles (one h only;
         corrections "none" and "shepard").
-    boundary : {"open", "mirror", "periodic"}, default "open"
-        Walls as in :func:`~sph_lib.density`; ghosts carry the field of their originals.
-    box : tuple of float, default (0.0, 1.0)
-        The walls, for "mirror" and "periodic".
+    boundary : {"open", "mirror", "periodic"}, optional
+        Walls as in :func:`~sph_lib.density` (default "open", or the index's); ghosts carry
+        the field of their originals.
+    box : tuple of float, optional
+        The walls, for "mirror" and "periodic" (default (0.0, 1.0), or the index's).
     correction : {"none", "shepard", "linear"}, default "none"
         Which moments of the weights are corrected.
 
@@ -216,7 +199,7 @@ def interpolate(
     >>> round(float(a[50]), 12) == round(3.0 * float(x[50]), 12)
     True
     """
-    x, h, field, masses, rho, kernel = _prepare(x, h, A, m, rho, kernel, boundary, box)
+    index, h, field, masses, rho, kernel = _prepare(x, h, A, m, rho, kernel, boundary, box)
     correction = _as_choice(correction, CORRECTIONS, "correction")
     volumes = masses / rho
     rows = (
@@ -232,26 +215,21 @@ def interpolate(
         if correction == "linear":
             raise ValueError('correction="linear" is computed at the particles only, not at=')
         targets = as_positions(at, "at", minimum=1)
-        order = sorted_order(x)
-        xs = x if order is None else x[order]
-        rows_s = rows if order is None else rows[:, order]
-        sources, index, _ = _with_ghosts(
-            xs, np.arange(xs.size, dtype=float), kernel.support * h, boundary, as_box(box)
-        )
-        index = np.asarray(index, dtype=np.intp)
-        scale = max(float(np.max(np.abs(sources))), float(np.max(np.abs(targets))))
+        sources = index.sources(kernel.support * h)
+        scale = max(sources.scale, float(np.max(np.abs(targets))))
         reach = support_reach(h, kernel, scale)
-        s0 = _sums_at_points(sources, rows_s[0, index], targets, 1.0 / h, f["w"], reach)
+        source_rows = sources.spread(rows)
+        s0 = _sums_at_points(sources.x, source_rows[0], targets, 1.0 / h, f["w"], reach)
         if correction == "none":
             return (sigma / h) * s0
-        return s0 / _sums_at_points(sources, rows_s[1, index], targets, 1.0 / h, f["w"], reach)
+        return s0 / _sums_at_points(sources.x, source_rows[1], targets, 1.0 / h, f["w"], reach)
     if correction == "none":
-        (s0,) = _particle_sums(x, h, rows, (Term(f["w"], False, 0),), kernel, boundary, box)
-        return (sigma / h) * s0
+        (s0,) = _particle_sums(index, h, rows, (Term(f["w"], False, 0),), kernel)
+        return index.from_sorted((sigma / h) * s0)
     if correction == "shepard":
         terms = (Term(f["w"], False, 0), Term(f["w"], False, 1))
-        s0, m0 = _particle_sums(x, h, rows, terms, kernel, boundary, box)
-        return s0 / m0
+        s0, m0 = _particle_sums(index, h, rows, terms, kernel)
+        return index.from_sorted(s0 / m0)
     terms = (
         Term(f["w"], False, 0),
         Term(f["qw"], True, 0),
@@ -259,24 +237,24 @@ def interpolate(
         Term(f["qw"], True, 1),
         Term(f["qqw"], False, 1),
     )
-    s0, s1, m0, m1, m2 = _particle_sums(x, h, rows, terms, kernel, boundary, box)
+    s0, s1, m0, m1, m2 = _particle_sums(index, h, rows, terms, kernel)
     s1, m1 = -s1, -m1  # the odd sums carry sign(x_i - x_j); u_ij = (x_j - x_i) / h
     determinant = m0 * m2 - m1 * m1  # 0 for a particle with no neighbour: Shepard there
     linear = np.divide(m2 * s0 - m1 * s1, determinant, out=np.zeros_like(s0), where=determinant > 0)
-    return np.where(determinant > 0, linear, s0 / m0)
+    return index.from_sorted(np.where(determinant > 0, linear, s0 / m0))
 
 
 def gradient(
     x: Any,
     h: Any,
     A: Any,
+    *,
     m: Any = 1.0,
     rho: Any = None,
-    *,
     form: str = "difference",
     kernel: Kernel | str = M4,
-    boundary: str = "open",
-    box: Any = (0.0, 1.0),
+    boundary: str | None = None,
+    box: Any = None,
 ) -> np.ndarray:
     """Estimate dA/dx at the particles, in one of the forms (9.3) to (9.6).
 
@@ -293,8 +271,8 @@ def gradient(
 
     Parameters
     ----------
-    x : array_like
-        Particle positions, in any order.
+    x : array_like or ParticleIndex
+        Particle positions, in any order, or an index of them.
     h : float or array_like
         Smoothing length, > 0, or one per particle (gather form,
         :math:`\\partial_i W(r_{ij}, h_i)`).
@@ -308,11 +286,12 @@ def gradient(
         Which of (9.3) to (9.6).
     kernel : Kernel or str, default M4
         Smoothing kernel (its dw/dq).
-    boundary : {"open", "mirror", "periodic"}, default "open"
-        Walls as in :func:`~sph_lib.density`; ghosts carry the field of their originals (a
-        mirror ghost is an even reflection, so dA/dx of a mirrored field vanishes at the wall).
-    box : tuple of float, default (0.0, 1.0)
-        The walls, for "mirror" and "periodic".
+    boundary : {"open", "mirror", "periodic"}, optional
+        Walls as in :func:`~sph_lib.density` (default "open", or the index's); ghosts carry
+        the field of their originals (a mirror ghost is an even reflection, so dA/dx of a
+        mirrored field vanishes at the wall).
+    box : tuple of float, optional
+        The walls, for "mirror" and "periodic" (default (0.0, 1.0), or the index's).
 
     Returns
     -------
@@ -332,29 +311,30 @@ def gradient(
     >>> bool(abs(g - 2.0).max() < 1e-9)
     True
     """
-    x, h, field, masses, rho, kernel = _prepare(x, h, A, m, rho, kernel, boundary, box)
+    index, h, field, masses, rho, kernel = _prepare(x, h, A, m, rho, kernel, boundary, box)
     form = _as_choice(form, GRADIENT_FORMS, "form")
     volumes = masses / rho
     f = _shapes(kernel)
     scale = kernel.normalisation(1) / (np.asarray(h) ** 2)  # dW/dx = sigma / h^2 w'(q) sign
     if form == "plain":
         rows = (volumes * field)[np.newaxis]
-        (s,) = _particle_sums(x, h, rows, (Term(f["dw"], True, 0),), kernel, boundary, box)
-        return scale * s
+        (s,) = _particle_sums(index, h, rows, (Term(f["dw"], True, 0),), kernel)
+        return index.from_sorted(scale * s)
     if form == "symmetric":
         rows = np.stack([masses, masses * field / rho**2])
         terms = (Term(f["dw"], True, 0), Term(f["dw"], True, 1))
-        own, others = _particle_sums(x, h, rows, terms, kernel, boundary, box)
-        return scale * rho * (field / rho**2 * own + others)
+        own, others = _particle_sums(index, h, rows, terms, kernel)
+        return index.from_sorted(scale * rho * (field / rho**2 * own + others))
     rows = np.stack([volumes, field])
     terms = [Term(f["dw"], True, 0, minus=1)]  # V_j (A_j - A_i), the difference pair by pair
     if form == "linear":
         terms.append(Term(f["qdw"], False, 0))
-    sums = _particle_sums(x, h, rows, terms, kernel, boundary, box)
+    sums = _particle_sums(index, h, rows, terms, kernel)
     difference = sums[0]
     if form == "difference":
-        return scale * difference
+        return index.from_sorted(scale * difference)
     # sum_j V_j (x_j - x_i) dW_ij/dx_i = -(sigma / h) sum_j V_j q w'(q); it is 0 only for a
     # particle with no neighbour, whose slope is unknown: 0 there
     moment = np.asarray(h) * sums[1]
-    return np.divide(-difference, moment, out=np.zeros_like(difference), where=moment != 0)
+    slope = np.divide(-difference, moment, out=np.zeros_like(difference), where=moment != 0)
+    return index.from_sorted(slope)

@@ -99,7 +99,7 @@ class Kernel:
             )
         return self.normalisation_by_dim[number]
 
-    def __call__(self, r: Any, h: float, dim: int = 1) -> np.ndarray:
+    def __call__(self, r: Any, h: float, *, dim: int = 1) -> np.ndarray:
         """Evaluate :math:`W(r, h) = \\sigma_d h^{-d} w(|r|/h)` (exercise, equations 2-3).
 
         Parameters
@@ -302,7 +302,7 @@ def get_kernel(kernel: Kernel | str, name: str = "kernel") -> Kernel:
     )
 
 
-def cubic_spline(r: Any, h: float, dim: int = 1) -> np.ndarray:
+def cubic_spline(r: Any, h: float, *, dim: int = 1) -> np.ndarray:
     """The M4 cubic spline kernel :math:`W(r, h)` of the exercise (equations 2 and 3).
 
     .. math::
@@ -370,7 +370,7 @@ def kernel_width(kernel: Kernel | str) -> float:
     return math.sqrt(2.0 * kernel.normalisation(1) * second_moment)
 
 
-def matched_eta(kernel: Kernel | str, eta: float = 1.2, reference: Kernel | str = M4) -> float:
+def matched_eta(kernel: Kernel | str, eta: float = 1.2, *, reference: Kernel | str = M4) -> float:
     """The eta that gives ``kernel`` the same width as ``reference`` has at ``eta``.
 
     Parameters

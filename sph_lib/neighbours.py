@@ -209,8 +209,9 @@ def neighbour_counts(x: Any, h: float, *, kernel: Kernel | str = M4) -> np.ndarr
 
     Parameters
     ----------
-    x : array_like
-        Particle positions, in any order.
+    x : array_like or ParticleIndex
+        Particle positions, in any order, or an index of them (its ghosts are not counted:
+        the real particles' neighbours among themselves).
     h : float
         Smoothing length, > 0.
     kernel : Kernel or str, default M4
@@ -227,15 +228,23 @@ def neighbour_counts(x: Any, h: float, *, kernel: Kernel | str = M4) -> np.ndarr
         If ``x`` is not finite or empty, ``h`` is not in [1e-100, 1e100] or too small for the
         positions (max|x| > 1e12 h), or the kernel is unknown.
     """
-    x = as_positions(x, "x", minimum=1)
+    from .index import ParticleIndex  # the index sorts with this module's helpers
+
+    index = x if isinstance(x, ParticleIndex) else None
+    positions = index.sorted if index is not None else as_positions(x, "x", minimum=1)
     h = as_positive_scalar(h, "h")
     kernel = get_kernel(kernel)
-    order = sorted_order(x)
-    xs = x if order is None else x[order]
+    if index is None:
+        order = sorted_order(positions)
+        xs = positions if order is None else positions[order]
+    else:
+        xs = positions
     scale = float(np.max(np.abs(xs)))
     check_resolved(scale, h)
     first, stop = support_window(xs, xs, support_reach(h, kernel, scale), scale)
     counts = stop - first
+    if index is not None:
+        return index.from_sorted(counts)
     if order is None:
         return counts
     result = np.empty_like(counts)

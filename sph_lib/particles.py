@@ -145,7 +145,7 @@ _CELLS = 4096
 
 
 def equal_mass_positions(
-    density_profile: Callable[[np.ndarray], Any], n: int, box: Any = (0.0, 1.0)
+    density_profile: Callable[[np.ndarray], Any], n: int, *, box: Any = (0.0, 1.0)
 ) -> np.ndarray:
     """Place n particles of equal mass so that their density follows ``density_profile``.
 
@@ -295,6 +295,11 @@ def smoothing_length(x: Any, eta: float) -> float:
     """
     eta = as_positive_scalar(eta, "eta")
     xs = np.sort(as_positions(x, "x", minimum=2))  # the mean needs no per-particle order
+    return _smoothing_length_sorted(xs, eta)
+
+
+def _smoothing_length_sorted(xs: np.ndarray, eta: float) -> float:
+    """:func:`smoothing_length` of checked, ascending positions and a checked eta."""
     mean_nearest = float(np.mean(_nearest_in_sorted_order(xs)))
     if mean_nearest <= 0.0:
         raise ValueError(

@@ -99,7 +99,7 @@ RANGE = [
     (lambda: sph.neighbour_counts([0.0, 1e13], 0.5), r"^h is too small for the positions in x:"),
     (lambda: sph.sweep_eta(X, [1e-310]), r"^eta must be between 1e-100"),
     (lambda: sph.density(X, 0.1, boundary="mirror", box=(0, 1e101)), r"^box must lie within"),
-    (lambda: sph.adaptive_smoothing_lengths(X, np.r_[1e-300, np.ones(9)]), r"^m \(the starting"),
+    (lambda: sph.adaptive_smoothing_lengths(X, m=np.r_[1e-300, np.ones(9)]), r"^m \(the starting"),
 ]
 
 # class 2: values that are not plain floats
@@ -150,14 +150,17 @@ NAMES = [
 
 # class 8: newton_update and edge_zone check their input
 CHECKED = [
-    (lambda: sph.newton_update(0.0, 10.0, -50.0, 1.2), r"^h must be > 0 .*index 0: 0\.0"),
-    (lambda: sph.newton_update(-1.0, 10.0, -50.0, 1.2), r"^h must be > 0 .*index 0: -1\.0"),
-    (lambda: sph.newton_update(1.0, math.nan, -50.0, 1.2), r"^rho must be finite"),
-    (lambda: sph.newton_update(1.0, -1.0, -50.0, 1.2), r"^rho must be >= 0"),
-    (lambda: sph.newton_update(1.0, 1.0, math.inf, 1.2), r"^drho_dh must be finite"),
-    (lambda: sph.newton_update(1.0, 1.0, -1.0, 0.0), r"^eta must be a finite number > 0"),
-    (lambda: sph.newton_update(1.0, 1.0, -1.0, 1.2, m=-1.0), r"^m must be >= 0"),
-    (lambda: sph.newton_update(np.ones(3), np.ones(2), -1.0, 1.2), r"^h, rho, drho_dh and m must"),
+    (lambda: sph.newton_update(0.0, 10.0, -50.0, eta=1.2), r"^h must be > 0 .*index 0: 0\.0"),
+    (lambda: sph.newton_update(-1.0, 10.0, -50.0, eta=1.2), r"^h must be > 0 .*index 0: -1\.0"),
+    (lambda: sph.newton_update(1.0, math.nan, -50.0, eta=1.2), r"^rho must be finite"),
+    (lambda: sph.newton_update(1.0, -1.0, -50.0, eta=1.2), r"^rho must be >= 0"),
+    (lambda: sph.newton_update(1.0, 1.0, math.inf, eta=1.2), r"^drho_dh must be finite"),
+    (lambda: sph.newton_update(1.0, 1.0, -1.0, eta=0.0), r"^eta must be a finite number > 0"),
+    (lambda: sph.newton_update(1.0, 1.0, -1.0, eta=1.2, m=-1.0), r"^m must be >= 0"),
+    (
+        lambda: sph.newton_update(np.ones(3), np.ones(2), -1.0, eta=1.2),
+        r"^h, rho, drho_dh and m must",
+    ),
     (lambda: sph.edge_zone(X, np.full(10, math.nan)), r"^rho must be finite"),
     (lambda: sph.edge_zone(X, -np.ones(10)), r"^rho must be >= 0"),
     (lambda: sph.edge_zone(X, np.r_[1e300, np.full(9, 1e-320)]), r"^rho spans too wide a range"),
@@ -189,7 +192,9 @@ def test_accepted_on_purpose():
     np.testing.assert_allclose(tiny, rho * 1e99, rtol=1e-12)
     huge = sph.density(X * 1e99, 1e98, m=1e100)
     np.testing.assert_allclose(huge, rho * 10, rtol=1e-12)
-    assert np.isfinite(sph.cubic_spline(0.0, 1e-100, dim=3)) and sph.cubic_spline(0, 1e100, 3) > 0
+    assert (
+        np.isfinite(sph.cubic_spline(0.0, 1e-100, dim=3)) and sph.cubic_spline(0, 1e100, dim=3) > 0
+    )
     assert np.isfinite(sph.density(X * 1e-90, 1e-100 * np.ones(10), m=1e100)).all()
     # a subnormal position is a position; a zero mass is a mass
     assert np.isfinite(sph.density([5e-324, 0.5], 0.1)).all()

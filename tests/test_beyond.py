@@ -2,6 +2,7 @@
 
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -113,8 +114,8 @@ def test_mirror_equals_the_sum_with_explicit_reflected_copies():
     h = sph.smoothing_length(x, 2.0)
     everything = np.concatenate([-x, x, 2 - x])
     masses = np.concatenate([m, m, m])
-    expected = sph.density_bruteforce(everything, h, masses)[300:600]
-    np.testing.assert_allclose(sph.density(x, h, m, boundary="mirror"), expected, rtol=1e-12)
+    expected = sph.density_bruteforce(everything, h, m=masses)[300:600]
+    np.testing.assert_allclose(sph.density(x, h, m=m, boundary="mirror"), expected, rtol=1e-12)
 
 
 def test_periodic_is_invariant_under_wrapping():
@@ -183,7 +184,7 @@ def test_shepard_with_given_volumes_reproduces_a_constant():
     m, volumes = rng.uniform(0.5, 2.0, 40), rng.uniform(0.01, 0.05, 40)
     weights = sph.cubic_spline(x[:, None] - x[None, :], 0.07)
     np.testing.assert_allclose(
-        sph.shepard_density(x, 0.07, m, volumes=volumes),
+        sph.shepard_density(x, 0.07, m=m, volumes=volumes),
         (weights @ m) / (weights @ volumes),
         rtol=1e-12,
     )
@@ -194,12 +195,12 @@ def test_shepard_with_lattice_volumes_on_a_gradient_is_about_as_good_as_mirror_g
     x = sph.uniform_positions(n)
     h = sph.smoothing_length(x, 2.0)
     m, true = 1 + x, n * (1 + x)
-    shepard = sph.shepard_density(x, h, m, volumes=1 / n) / true - 1
-    mirror = sph.density(x, h, m, boundary="mirror") / true - 1
+    shepard = sph.shepard_density(x, h, m=m, volumes=1 / n) / true - 1
+    mirror = sph.density(x, h, m=m, boundary="mirror") / true - 1
     np.testing.assert_allclose(shepard[[0, -1]], [0.00653, -0.00329], atol=5e-5)
     np.testing.assert_allclose(mirror[[0, -1]], [0.00539, -0.00272], atol=5e-5)
     np.testing.assert_allclose(shepard[10:-10], 0.0, atol=1e-12)  # a linear field inside
-    one_pass = sph.shepard_density(x, h, m) / true - 1
+    one_pass = sph.shepard_density(x, h, m=m) / true - 1
     assert one_pass[0] < -0.2 and one_pass[-1] < -0.2  # keeps most of the open deficit
 
 
@@ -260,7 +261,9 @@ def test_array_h_is_the_gather_sum():
     x = rng.random(300)
     h = sph.smoothing_length(x, 1.2) * rng.uniform(0.5, 2.0, 300)
     m = rng.uniform(0.5, 2, 300)
-    np.testing.assert_allclose(sph.density(x, h, m), sph.density_bruteforce(x, h, m), rtol=1e-12)
+    np.testing.assert_allclose(
+        sph.density(x, h, m=m), sph.density_bruteforce(x, h, m=m), rtol=1e-12
+    )
     same = np.full(300, float(h[0]))
     np.testing.assert_allclose(sph.density(x, same), sph.density(x, float(h[0])), rtol=1e-12)
     with pytest.raises(ValueError, match=r"h must be a single smoothing length when at= is given"):
@@ -276,7 +279,7 @@ def test_array_h_is_the_gather_sum():
 @pytest.mark.parametrize("eta", [1.0, 2.0, 3.0])
 def test_adaptive_h_on_a_periodic_lattice_is_the_exercises_h(eta):
     x = sph.uniform_positions(200)
-    result = sph.adaptive_smoothing_lengths(x, 1.0, eta, boundary="periodic")
+    result = sph.adaptive_smoothing_lengths(x, m=1.0, eta=eta, boundary="periodic")
     np.testing.assert_allclose(result.h, sph.smoothing_length(x, eta), rtol=1e-10)
     np.testing.assert_allclose(result.rho, 200, rtol=1e-10)
 
@@ -289,31 +292,43 @@ def test_adaptive_h_solves_both_equations(positions):
         else sph.random_positions(3000, seed=2)
     )
     m = np.random.default_rng(1).uniform(0.5, 1.5, x.size)
-    result = sph.adaptive_smoothing_lengths(x, m, 1.2)
+    result = sph.adaptive_smoothing_lengths(x, m=m, eta=1.2)
     np.testing.assert_allclose(result.h, 1.2 * m / result.rho, rtol=1e-6)  # h = eta m / rho
-    np.testing.assert_allclose(result.rho, sph.density(x, result.h, m), rtol=1e-12)
+    np.testing.assert_allclose(result.rho, sph.density(x, result.h, m=m), rtol=1e-12)
     assert result.iterations <= 100
 
 
 def test_adaptive_h_differs_from_the_exercises_under_jitter():
     """FACTS.md: with jitter the two differ by 5-15 %."""
     x = sph.jittered_positions(2000, 0.3, seed=3)
-    result = sph.adaptive_smoothing_lengths(x, 1.0, 1.2, boundary="periodic")
+    result = sph.adaptive_smoothing_lengths(x, m=1.0, eta=1.2, boundary="periodic")
     spread = float(np.std(result.h / sph.smoothing_length(x, 1.2) - 1))
     assert 0.05 < spread < 0.15
 
 
 def test_adaptive_h_errors_name_the_particles():
     x = sph.random_positions(500, seed=1)
-    with pytest.raises(ValueError, match=r"not converge for \d+ particle\(s\) of x \(indices \d+"):
-        sph.adaptive_smoothing_lengths(x, 1.0, 1.2, max_iterations=1)
+    pattern = (
+        r"did not converge: .* for (\d+) particle\(s\) of x \(indices ([\d, ]+)"
+        r"(?: and \d+ more)?\) still changed by more than tolerance=0.0001 after "
+        r"max_iterations=1$"
+    )
+    named = {}
+    for name, positions in (("ascending", np.sort(x)), ("descending", np.sort(x)[::-1])):
+        with pytest.raises(RuntimeError, match=pattern) as caught:
+            sph.adaptive_smoothing_lengths(positions, m=1.0, eta=1.2, max_iterations=1)
+        found = re.search(pattern, str(caught.value))
+        assert 8 < int(found.group(1)) <= 500
+        named[name] = [int(i) for i in found.group(2).split(", ")]
+    # the indices are those of x as given: the same particles, counted from the other end
+    assert named["descending"] == [499 - i for i in named["ascending"]]
     with pytest.raises(ValueError, match=r"eta must exceed the kernel's self-contribution"):
-        sph.adaptive_smoothing_lengths(x, 1.0, 0.5)
+        sph.adaptive_smoothing_lengths(x, m=1.0, eta=0.5)
     with pytest.raises(ValueError, match=r"m must be > 0 for adaptive smoothing lengths"):
-        sph.adaptive_smoothing_lengths(x, 0.0, 1.2)
+        sph.adaptive_smoothing_lengths(x, m=0.0, eta=1.2)
     # three particles at eta = 2: sigma_1 w(0) times the total mass equals eta m, no finite h
     with pytest.raises(ValueError, match=r"x holds too few particles for eta = 2.0"):
-        sph.adaptive_smoothing_lengths([0.25, 0.375, 0.5], 1.0, 2.0)
+        sph.adaptive_smoothing_lengths([0.25, 0.375, 0.5], m=1.0, eta=2.0)
 
 
 @given(
@@ -324,18 +339,20 @@ def test_property_adaptive_h_is_self_consistent_and_order_free(values, eta):
     x = np.array(values)
     if np.min(np.diff(np.sort(x))) < 1e-6:
         return  # coincident particles: h of a near-pair is ill-conditioned
-    result = sph.adaptive_smoothing_lengths(x, 1.0, eta)
+    result = sph.adaptive_smoothing_lengths(x, m=1.0, eta=eta)
     np.testing.assert_allclose(result.h, eta / result.rho, rtol=1e-5)
     perm = np.argsort(-x)
-    again = sph.adaptive_smoothing_lengths(x[perm], 1.0, eta)
+    again = sph.adaptive_smoothing_lengths(x[perm], m=1.0, eta=eta)
     np.testing.assert_allclose(again.h, result.h[perm], rtol=1e-8)
 
 
 def test_ghost_positions_are_the_ghosts_density_uses():
     x = sph.uniform_positions(10)
     np.testing.assert_allclose(sph.ghost_positions(x, 0.24), [-0.15, -0.05, 1.05, 1.15])
-    np.testing.assert_allclose(sph.ghost_positions(x, 0.24, "periodic"), [-0.15, -0.05, 1.05, 1.15])
-    assert sph.ghost_positions(x, 0.24, "open").size == 0
+    np.testing.assert_allclose(
+        sph.ghost_positions(x, 0.24, boundary="periodic"), [-0.15, -0.05, 1.05, 1.15]
+    )
+    assert sph.ghost_positions(x, 0.24, boundary="open").size == 0
     # on a gradient of positions the two kinds differ; the mirror ones reproduce density()
     rng = np.random.default_rng(8)
     x = rng.permutation(np.sort(rng.random(30)))

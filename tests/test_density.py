@@ -72,9 +72,9 @@ def test_sweep_eta_matches_density():
     np.testing.assert_array_equal(sweep.x, x)
     assert sweep.smoothing_lengths == (sph.smoothing_length(x, 0.7), sph.smoothing_length(x, 1.2))
     np.testing.assert_array_equal(sweep.rho[:, 1], sph.density(x, sweep.smoothing_lengths[1]))
-    (eta, _, edge, middle) = sweep.edge_and_interior()[1]
-    assert (eta, edge) == (1.2, sweep.rho[0, 1])
-    assert middle == pytest.approx(100.180, abs=5e-4)
+    row = sweep.edge_and_interior()[1]
+    assert (row.eta, row.rho_edge) == (1.2, sweep.rho[0, 1])
+    assert row.rho_interior == pytest.approx(100.180, abs=5e-4)
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -85,12 +85,12 @@ def test_fast_equals_bruteforce_on_random_inputs(seed):
     m = rng.random(n) if seed % 2 else rng.uniform(0.1, 3)
     h = sph.smoothing_length(x, rng.uniform(0.3, 5))
     np.testing.assert_allclose(
-        sph.density(x, h, m), sph.density_bruteforce(x, h, m), rtol=1e-12, atol=1e-12 / h
+        sph.density(x, h, m=m), sph.density_bruteforce(x, h, m=m), rtol=1e-12, atol=1e-12 / h
     )
     at = rng.uniform(x.min() - 3 * h, x.max() + 3 * h, 300)
     np.testing.assert_allclose(
-        sph.density(x, h, m, at=at),
-        sph.density_bruteforce(x, h, m, at=at),
+        sph.density(x, h, m=m, at=at),
+        sph.density_bruteforce(x, h, m=m, at=at),
         rtol=1e-12,
         atol=1e-12 / h,
     )
@@ -103,9 +103,9 @@ def test_block_boundaries(monkeypatch):
     x = np.concatenate([rng.random(300), 0.5 + 1e-3 * rng.random(40)])  # a dense clump
     m = rng.random(x.size)
     h = sph.smoothing_length(x, 2.5)
-    expected = sph.density_bruteforce(x, h, m)
-    np.testing.assert_allclose(sph.density(x, h, m), expected, rtol=1e-12)
-    np.testing.assert_allclose(sph.density(x, h, m, at=x), expected, rtol=1e-12)
+    expected = sph.density_bruteforce(x, h, m=m)
+    np.testing.assert_allclose(sph.density(x, h, m=m), expected, rtol=1e-12)
+    np.testing.assert_allclose(sph.density(x, h, m=m, at=x), expected, rtol=1e-12)
 
 
 def test_many_particles_against_the_neighbour_sum():
@@ -125,7 +125,7 @@ def test_density_field_conserves_mass():
     m = rng.random(200)
     h = sph.smoothing_length(x, 1.5)
     grid = np.linspace(-3 * h, 1 + 3 * h, 200_001)
-    field = sph.density(x, h, m, at=grid)
+    field = sph.density(x, h, m=m, at=grid)
     assert np.trapezoid(field, grid) == pytest.approx(m.sum(), rel=1e-6)
 
 
@@ -152,8 +152,8 @@ positions = hnp.arrays(
 @given(positions, st.floats(1e-3, 0.5), st.floats(0, 10, allow_subnormal=False))
 @example(np.array([0.0]), 0.5, 1e-300)
 def test_property_fast_equals_bruteforce(x, h, m):
-    fast = sph.density(x, h, m)
-    slow = sph.density_bruteforce(x, h, m)
+    fast = sph.density(x, h, m=m)
+    slow = sph.density_bruteforce(x, h, m=m)
     np.testing.assert_allclose(fast, slow, rtol=1e-11, atol=1e-11 * max(m, 1) / h)
     assert np.all(fast >= m * 2 / 3 / h * (1 - 1e-12))  # every particle sees itself
 

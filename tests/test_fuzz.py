@@ -115,8 +115,12 @@ CALLS: dict[str, dict[str, Any]] = {
     "plot_shock_tube": {"valid": {"run": lambda _: _small_run()}},
     "equal_mass_positions": {"valid": {"density_profile": lambda _: lambda x: 1.0 + x}},
     "interpolate": {"valid": {"A": lambda _: 2.0 * X + 1.0}},
+    "ParticleIndex": {},  # a class whose constructor checks x, boundary and box: fuzzed
     "gradient": {"valid": {"A": lambda _: 2.0 * X + 1.0}},
 }
+# Iterative solvers: a setting that leaves them short of convergence (max_iterations = 1, a
+# tolerance of 1e-100) is a RuntimeError that names it, not a ValueError (the input is valid).
+CONVERGING = {"adaptive_smoothing_lengths"}
 # Aliases: a message may name the argument by another name (one eta of etas).
 ALIASES = {"etas": ("etas", "eta")}
 # Public classes: result containers, built by the library and checked where they are used
@@ -128,6 +132,7 @@ CONTAINERS = {
     "Kernel",
     "RiemannSolution",
     "ShockTubeRun",
+    "SweepRow",
 }
 
 EXTREMES = [
@@ -297,6 +302,10 @@ def judge(name: str, parameter: str | None, value: Any, tmp: Path) -> str | None
         if parameter is None or not _names(str(error), parameter):
             return f"{call}: ValueError does not name {parameter!r}: {error}"
         return None
+    except RuntimeError as error:  # a solver that did not converge: it names the setting
+        if name not in CONVERGING or parameter is None or not _names(str(error), parameter):
+            return f"{call}: RuntimeError: {error}"
+        return None
     except Exception as error:  # the promise: a ValueError naming the argument, nothing else
         return f"{call}: {type(error).__name__}: {error}"
     finally:
@@ -320,7 +329,7 @@ def test_every_public_callable_has_a_recipe(tmp_path):
     )
     for name in sph.__all__:  # a new public class is a container or gets a row
         if isinstance(getattr(sph, name), type):
-            assert name in CONTAINERS, f"{name}: add it to CONTAINERS or fuzz it"
+            assert name in CONTAINERS or name in CALLS, f"{name}: add it to CONTAINERS or fuzz it"
 
 
 def test_valid_calls_are_valid(tmp_path):

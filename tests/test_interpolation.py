@@ -49,10 +49,10 @@ def test_interpolate_matches_the_brute_force(jittered, per_particle):
     x, m, A = jittered
     h = sph.smoothing_length(x, 1.2)
     if per_particle:
-        h = sph.adaptive_smoothing_lengths(x, m, 1.2).h
-    rho = sph.density(x, h, m)
+        h = sph.adaptive_smoothing_lengths(x, m=m, eta=1.2).h
+    rho = sph.density(x, h, m=m)
     np.testing.assert_allclose(
-        sph.interpolate(x, h, A, m), brute_interpolate(x, h, A, m, rho), rtol=1e-12, atol=1e-13
+        sph.interpolate(x, h, A, m=m), brute_interpolate(x, h, A, m, rho), rtol=1e-12, atol=1e-13
     )
 
 
@@ -62,10 +62,10 @@ def test_gradient_matches_the_brute_force(jittered, form, per_particle):
     x, m, A = jittered
     h = sph.smoothing_length(x, 1.2)
     if per_particle:
-        h = sph.adaptive_smoothing_lengths(x, m, 1.2).h
-    rho = sph.density(x, h, m)
+        h = sph.adaptive_smoothing_lengths(x, m=m, eta=1.2).h
+    rho = sph.density(x, h, m=m)
     expected = brute_gradient(x, h, A, m, rho, form)
-    got = sph.gradient(x, h, A, m, form=form)
+    got = sph.gradient(x, h, A, m=m, form=form)
     np.testing.assert_allclose(got, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
 
 
@@ -74,13 +74,13 @@ def test_given_rho_and_another_kernel_are_used(jittered):
     h = sph.smoothing_length(x, sph.matched_eta("M6", 1.2))
     rho = np.full(x.size, 3.0)
     np.testing.assert_allclose(
-        sph.interpolate(x, h, A, m, rho, kernel="M6"),
+        sph.interpolate(x, h, A, m=m, rho=rho, kernel="M6"),
         brute_interpolate(x, h, A, m, rho, M6),
         rtol=1e-12,
         atol=1e-13,
     )
     np.testing.assert_allclose(
-        sph.gradient(x, h, A, m, 3.0, form="symmetric", kernel=M6),
+        sph.gradient(x, h, A, m=m, rho=3.0, form="symmetric", kernel=M6),
         brute_gradient(x, h, A, m, rho, "symmetric", M6),
         rtol=1e-10,
         atol=1e-9,
@@ -168,9 +168,9 @@ def test_lattice_numbers_of_facts():
             x = sph.uniform_positions(n)
             A = np.sin(2 * np.pi * x)
             exact = 2 * np.pi * np.cos(2 * np.pi * x)
-            a = sph.interpolate(x, eta / n, A, 1.0 / n, boundary="periodic")
+            a = sph.interpolate(x, eta / n, A, m=1.0 / n, boundary="periodic")
             g = {
-                f: sph.gradient(x, eta / n, A, 1.0 / n, form=f, boundary="periodic")
+                f: sph.gradient(x, eta / n, A, m=1.0 / n, form=f, boundary="periodic")
                 for f in sph.GRADIENT_FORMS
             }
             errors[eta, n] = (
@@ -199,23 +199,23 @@ def test_invariances(jittered):
     h = sph.smoothing_length(x, 1.2)
     perm = np.random.default_rng(0).permutation(x.size)
     for form in sph.GRADIENT_FORMS:
-        g = sph.gradient(x, h, A, m, form=form)
+        g = sph.gradient(x, h, A, m=m, form=form)
         np.testing.assert_allclose(
-            sph.gradient(x[perm], h, A[perm], m[perm], form=form),
+            sph.gradient(x[perm], h, A[perm], m=m[perm], form=form),
             g[perm],
             rtol=1e-12,
             atol=1e-12 * np.abs(g).max(),
         )
         # reflection x -> -x flips the gradient; a shift changes nothing
         np.testing.assert_allclose(
-            sph.gradient(-x, h, A, m, form=form), -g, rtol=1e-9, atol=1e-9 * np.abs(g).max()
+            sph.gradient(-x, h, A, m=m, form=form), -g, rtol=1e-9, atol=1e-9 * np.abs(g).max()
         )
         np.testing.assert_allclose(
-            sph.gradient(x + 7.0, h, A, m, form=form), g, rtol=1e-8, atol=1e-8 * np.abs(g).max()
+            sph.gradient(x + 7.0, h, A, m=m, form=form), g, rtol=1e-8, atol=1e-8 * np.abs(g).max()
         )
-    a = sph.interpolate(x, h, A, m)
-    np.testing.assert_allclose(sph.interpolate(x, h, 2 * A + 0 * x, m), 2 * a, rtol=1e-13)
-    np.testing.assert_allclose(sph.interpolate(x[perm], h, A[perm], m[perm]), a[perm], rtol=1e-12)
+    a = sph.interpolate(x, h, A, m=m)
+    np.testing.assert_allclose(sph.interpolate(x, h, 2 * A + 0 * x, m=m), 2 * a, rtol=1e-13)
+    np.testing.assert_allclose(sph.interpolate(x[perm], h, A[perm], m=m[perm]), a[perm], rtol=1e-12)
 
 
 def test_symmetric_form_conserves_momentum(jittered):
@@ -223,9 +223,9 @@ def test_symmetric_form_conserves_momentum(jittered):
     x, m, _ = jittered
     h = sph.smoothing_length(x, 1.2)
     pressure = 1.0 + x**2
-    rho = sph.density(x, h, m)
+    rho = sph.density(x, h, m=m)
     total = {
-        f: float(np.sum(m / rho * sph.gradient(x, h, pressure, m, rho, form=f)))
+        f: float(np.sum(m / rho * sph.gradient(x, h, pressure, m=m, rho=rho, form=f)))
         for f in sph.GRADIENT_FORMS
     }
     assert abs(total["symmetric"]) < 1e-9
@@ -243,12 +243,12 @@ def test_symmetric_form_does_not_conserve_momentum_with_one_h_per_particle():
     pressure = 1.0 + 0.5 * np.sin(2 * np.pi * x)
 
     def total(h, form):
-        rho = sph.density(x, h, m, boundary="periodic")
-        force = sph.gradient(x, h, pressure, m, rho, form=form, boundary="periodic")
+        rho = sph.density(x, h, m=m, boundary="periodic")
+        force = sph.gradient(x, h, pressure, m=m, rho=rho, form=form, boundary="periodic")
         return float(np.sum(m / rho * force))
 
     one_h = sph.smoothing_length(x, 1.2)
-    per_particle = sph.adaptive_smoothing_lengths(x, m, 1.2, boundary="periodic").h
+    per_particle = sph.adaptive_smoothing_lengths(x, m=m, eta=1.2, boundary="periodic").h
     assert abs(total(one_h, "symmetric")) < 1e-12
     assert abs(total(np.full(x.size, one_h), "symmetric")) < 1e-12  # an array of one value is fine
     assert abs(total(per_particle, "symmetric")) > 0.1
@@ -288,8 +288,8 @@ def test_equal_mass_positions_follow_the_profile():
     np.testing.assert_allclose(cumulative, (np.arange(n) + 0.5) / n, atol=1e-13)
     rho = sph.density(
         x,
-        sph.adaptive_smoothing_lengths(x, 1.0 / n, 1.2, boundary="periodic").h,
-        1.0 / n,
+        sph.adaptive_smoothing_lengths(x, m=1.0 / n, eta=1.2, boundary="periodic").h,
+        m=1.0 / n,
         boundary="periodic",
     )
     np.testing.assert_allclose(rho, 1 + 0.5 * np.sin(2 * np.pi * x), rtol=5e-3)
