@@ -29,6 +29,7 @@ from .density import (
     BOUNDARIES,
     DensitySweep,
     EdgeZone,
+    SweepRow,
     density,
     density_bruteforce,
     edge_zone,
@@ -50,6 +51,7 @@ from .hydro import (
     zeldovich_density,
     zeldovich_positions,
 )
+from .index import ParticleIndex
 from .interpolation import CORRECTIONS, GRADIENT_FORMS, gradient, interpolate
 from .io import read_results, write_results
 from .kernels import (
@@ -97,9 +99,11 @@ __all__ = [
     "JeansRun",
     "Kernel",
     "L1Errors",
+    "ParticleIndex",
     "RiemannSolution",
     "ShockTubeRun",
     "StarState",
+    "SweepRow",
     "__version__",
     "adaptive_smoothing_lengths",
     "cubic_spline",
