@@ -52,7 +52,7 @@ def main() -> None:
         x_random = rng.uniform(0.0, 1.0, n)
         for label, x in (("random", x_random), ("sorted", np.sort(x_random))):
             m, h = 1.0 / n, 1.2 / n
-            base = _median(lambda x=x, h=h, m=m: sph.density(x, h, m), args.repeats)
+            base = _median(lambda x=x, h=h, m=m: sph.density(x, h, m=m), args.repeats)
             iso = _median(lambda x=x, m=m: sph.self_gravity(x, m=m), args.repeats)
             per = _median(lambda x=x, m=m: sph.self_gravity(x, m=m, box=(0.0, 1.0)), args.repeats)
             energy = _median(

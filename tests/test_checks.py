@@ -473,7 +473,7 @@ def test_a_shortcut_inside_a_helper_or_an_import_is_found():
     def imported(x, h, m):
         from sph_lib import density
 
-        return density(x, h, m)
+        return density(x, h, m=m)
 
     with pytest.raises(CheckFailed, match=r"imported uses density, which does the exercise"):
         checks.check_density(imported)

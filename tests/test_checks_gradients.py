@@ -48,7 +48,7 @@ def test_a_stub_raises_its_own_error():
 
 def test_the_library_gradient_is_refused():
     def shortcut(x, h, A, m, rho):
-        return sph.gradient(x, h, A, m, rho, form="difference")
+        return sph.gradient(x, h, A, m=m, rho=rho, form="difference")
 
     with pytest.raises(CheckFailed, match=r"uses sph\.gradient.*which does the exercise for you"):
         checks.check_difference_gradient(shortcut)

@@ -75,17 +75,17 @@ def test_a_stub_raises_its_own_error():
     [
         (
             checks.check_interpolant,
-            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m, rho),
+            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m=m, rho=rho),
             "sph.interpolate",
         ),
         (
             checks.check_interpolant,
-            lambda x, h, A, m, rho: sph.density(x, h, m * A / rho),
+            lambda x, h, A, m, rho: sph.density(x, h, m=m * A / rho),
             "sph.density",
         ),
         (
             checks.check_shepard_interpolant,
-            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m, rho, correction="shepard"),
+            lambda x, h, A, m, rho: sph.interpolate(x, h, A, m=m, rho=rho, correction="shepard"),
             "sph.interpolate",
         ),
     ],

@@ -702,8 +702,8 @@ def interpolation_explorer(
         values, derivative = FIELDS[field]
         x = uniform_positions(n)
         h = eta / n
-        a = interpolate(x, h, values(x), 1.0 / n, rho=1.0)
-        g = gradient(x, h, values(x), 1.0 / n, rho=1.0, form=form)
+        a = interpolate(x, h, values(x), m=1.0 / n, rho=1.0)
+        g = gradient(x, h, values(x), m=1.0 / n, rho=1.0, form=form)
         exact.set_data(grid, values(grid))
         estimate.set_data(x, a)
         slope.set_data(grid, derivative(grid))
@@ -1036,7 +1036,7 @@ def shock_tube_explorer(
     def update(t: float, dissipation: str) -> str:
         run = runs[dissipation]
         snap = next(s for s in run.snapshots if s.t == t)
-        exact = exact_riemann(grid, t, run.left, run.right, run.gamma)
+        exact = exact_riemann(grid, t, run.left, run.right, gamma=run.gamma)
         for (field, attribute, _), line, points in zip(
             SHOCK_TUBE_PANELS, exact_lines, particle_lines, strict=True
         ):
