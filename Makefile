@@ -12,6 +12,10 @@
 #                    (a student: make report NOTEBOOKS=student REPORTS=handin ALLOW_ERRORS=1)
 #   make app       - the density explorer as a page without code (voila), for a projector
 #   make bench  - benchmarks (print tables, save plots)
+#   make hub-env - the course hub's environment in HUB_ENV (/opt/sph-course-hub): environment.txt
+#                  in a venv from Debian's python3, the library from this checkout, the proxy
+#   make hub    - the course hub on http://127.0.0.1:HUB_PORT/ (8000; as root): JupyterHub, the
+#                  proxy, the idle culler; accounts of the groups sph-students / sph-instructors
 # .venv is (re)built whenever environment.txt or pyproject.toml is newer than it.
 
 PYTHON ?= python3
@@ -24,8 +28,11 @@ NOTEBOOKS ?= notebooks
 REPORTS ?= reports
 ALLOW_ERRORS ?=
 FORCE ?=
+HUB_ENV ?= /opt/sph-course-hub
+HUB_PORT ?= 8000
+HUB_EXCHANGE ?= /srv/nbgrader/exchange
 
-.PHONY: lab instructor-lab test run bench notebooks student stamp report app clean
+.PHONY: lab instructor-lab test run bench notebooks student stamp report app clean hub hub-env
 
 LESSONS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
 
@@ -55,6 +62,14 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_widgets.py
 	$(BIN)/python benchmarks/bench_interpolation.py
 	$(BIN)/python benchmarks/bench_hydro.py
+	$(BIN)/python benchmarks/bench_hub.py
+
+hub-env:
+	SPH_HUB_ENV=$(HUB_ENV) bash hub/build-env.sh
+
+hub: hub-env
+	SPH_HUB_ENV=$(HUB_ENV) SPH_HUB_PORT=$(HUB_PORT) SPH_HUB_EXCHANGE=$(HUB_EXCHANGE) \
+		$(HUB_ENV)/bin/python hub/start.py
 
 notebooks: $(STAMP)
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace \

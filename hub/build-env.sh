@@ -37,5 +37,9 @@ fi
 mkdir -p "$HUB_ENV/proxy"
 cp "$ROOT/hub/proxy/package.json" "$ROOT/hub/proxy/package-lock.json" "$HUB_ENV/proxy/"
 (cd "$HUB_ENV/proxy" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+# each role's Jupyter settings (hub/singleuser/), where every account can read them
+rm -rf "$HUB_ENV/etc/sph-hub"
+mkdir -p "$HUB_ENV/etc"
+cp -r "$ROOT/hub/singleuser" "$HUB_ENV/etc/sph-hub"
 chmod -R a+rX "$HUB_ENV"
 echo "build-env: $HUB_ENV ready ($("$HUB_ENV/bin/jupyterhub" --version | tail -1), $("$HUB_ENV/proxy/node_modules/.bin/configurable-http-proxy" --version))"

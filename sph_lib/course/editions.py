@@ -55,6 +55,7 @@ __all__ = [
     "REPORT_ONLY",
     "STUB",
     "EditionResult",
+    "SkipReportOnlyPreprocessor",
     "StudentEditionPreprocessor",
     "configure_nbgrader",
     "main",
@@ -287,6 +288,50 @@ class StudentEditionPreprocessor(Preprocessor):
         return cell, resources
 
 
+class SkipReportOnlyPreprocessor(Preprocessor):
+    """The autograder leaves out the cells tagged ``report-only`` (the precomputed players).
+
+    A player records a sweep of an explorer for the HTML reports and defines nothing that a
+    later cell uses (tested on lessons 01 and 06 by the hub's end-to-end grading); it is most
+    of a lesson's run time. :func:`configure_nbgrader` puts this step before nbgrader's
+    ``Execute``, so autograde runs the lesson without them and the feedback shows a one-line
+    note in their place.
+
+    Parameters
+    ----------
+    **kw
+        Passed to :class:`nbconvert.preprocessors.Preprocessor`.
+    """
+
+    enabled = Bool(True, help="on by default, as nbgrader's own preprocessors").tag(config=True)
+    note = "# A player for the HTML reports (tagged report-only): not run by the autograder."
+
+    def preprocess_cell(
+        self, cell: Any, resources: dict[str, Any], index: int
+    ) -> tuple[Any, dict[str, Any]]:
+        """Replace a report-only code cell by :attr:`note`, without outputs.
+
+        Parameters
+        ----------
+        cell : nbformat.NotebookNode
+            The cell.
+        resources : dict
+            The resources of nbconvert, passed through.
+        index : int
+            The cell's position in the notebook.
+
+        Returns
+        -------
+        tuple
+            The cell and the resources.
+        """
+        if cell.cell_type == "code" and REPORT_ONLY in cell.metadata.get("tags", []):
+            cell.source = self.note
+            cell.outputs = []
+            cell.execution_count = None
+        return cell, resources
+
+
 def _release_preprocessors() -> list[type]:
     """nbgrader's release pipeline, with ours after ClearSolutions."""
     from nbgrader.converters import GenerateAssignment
@@ -298,9 +343,10 @@ def _release_preprocessors() -> list[type]:
 
 
 def configure_nbgrader(c: Any) -> None:
-    """Set up an nbgrader course so that its release is the student edition.
+    """Set up an nbgrader course: its release is the student edition; autograde skips the players.
 
-    In the course's ``nbgrader_config.py``::
+    The players (cells tagged ``report-only``) are left out of autograde's run by
+    :class:`SkipReportOnlyPreprocessor`. In the course's ``nbgrader_config.py``::
 
         from sph_lib.course.editions import configure_nbgrader
         c = get_config()
@@ -312,8 +358,14 @@ def configure_nbgrader(c: Any) -> None:
     c : traitlets.config.Config
         The configuration object of nbgrader (``get_config()``).
     """
+    from nbgrader.converters import Autograde
+
     c.ClearSolutions.code_stub = {"python": CODE_STUB}
     c.GenerateAssignment.preprocessors = _release_preprocessors()
+    c.Autograde.sanitize_preprocessors = [
+        *Autograde.class_traits()["sanitize_preprocessors"].default(),
+        SkipReportOnlyPreprocessor,
+    ]
 
 
 def student_notebook(source: Path) -> str:
