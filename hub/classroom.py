@@ -1,4 +1,4 @@
-"""A class on a real course hub, driven over HTTP: for tests/test_hub.py and benchmarks/bench_hub.py.
+"""A class on a real course hub, driven over HTTP (tests/test_hub.py, benchmarks/bench_hub.py).
 
 :class:`Classroom` creates local accounts (one prefix, so that they are recognisable and
 removed), starts the hub with ``hub/start.py`` on free ports of 127.0.0.1, and ends every
