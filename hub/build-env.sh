@@ -19,7 +19,8 @@ PY="${SPH_HUB_PYTHON:-/usr/bin/python3}"
 case "$HUB_ENV/" in
   /root/*) echo "build-env: SPH_HUB_ENV=$HUB_ENV lies under /root, which other accounts cannot enter" >&2; exit 2 ;;
 esac
-command -v npm >/dev/null || { echo "build-env: npm is missing (Debian: apt-get install nodejs npm)" >&2; exit 2; }
+PROXY="${SPH_HUB_PROXY:-yes}"   # no: skip the proxy (a single-user image, hub/z2jh/Dockerfile)
+[ "$PROXY" = no ] || command -v npm >/dev/null || { echo "build-env: npm is missing (Debian: apt-get install nodejs npm)" >&2; exit 2; }
 "$PY" -c 'import ensurepip, venv' 2>/dev/null \
   || { echo "build-env: $PY cannot make a venv (Debian: apt-get install python3-venv)" >&2; exit 2; }
 
@@ -34,12 +35,15 @@ fi
 # the library from this checkout, copied into the venv (a student cannot read the checkout)
 "$HUB_ENV/bin/pip" install --disable-pip-version-check -q --no-deps --force-reinstall "$ROOT"
 # the proxy, exactly as locked
-mkdir -p "$HUB_ENV/proxy"
-cp "$ROOT/hub/proxy/package.json" "$ROOT/hub/proxy/package-lock.json" "$HUB_ENV/proxy/"
-(cd "$HUB_ENV/proxy" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+if [ "$PROXY" != no ]; then
+  mkdir -p "$HUB_ENV/proxy"
+  cp "$ROOT/hub/proxy/package.json" "$ROOT/hub/proxy/package-lock.json" "$HUB_ENV/proxy/"
+  (cd "$HUB_ENV/proxy" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+fi
 # each role's Jupyter settings (hub/singleuser/), where every account can read them
 rm -rf "$HUB_ENV/etc/sph-hub"
 mkdir -p "$HUB_ENV/etc"
 cp -r "$ROOT/hub/singleuser" "$HUB_ENV/etc/sph-hub"
 chmod -R a+rX "$HUB_ENV"
-echo "build-env: $HUB_ENV ready ($("$HUB_ENV/bin/jupyterhub" --version | tail -1), $("$HUB_ENV/proxy/node_modules/.bin/configurable-http-proxy" --version))"
+proxy="$HUB_ENV/proxy/node_modules/.bin/configurable-http-proxy"
+echo "build-env: $HUB_ENV ready (jupyterhub $("$HUB_ENV/bin/jupyterhub" --version | tail -1)$([ "$PROXY" = no ] || echo ", configurable-http-proxy $("$proxy" --version)"))"
