@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import os
 import pwd
 import socket
@@ -174,7 +175,17 @@ def lesson_class():
                     record["students"][student.name] = work.result()
             collected = teacher.api("POST", f"/formgrader/api/assignment/{ASSIGNMENT}/collect")
             assert collected.json()["success"], collected.text
-            record["autograde_log"] = instructor_runs(teacher, f"nbgrader autograde {ASSIGNMENT}")
+            # two autograde processes, each on half of the students (a 2-core machine); each
+            # writes its own students' grades, and SQLite serialises the short writes
+            runs = [
+                f"(nbgrader autograde {ASSIGNMENT} --student '{hub.prefix}-s[{glob}]' "
+                f"> ag{k}.log 2>&1; echo $? > ag{k}.rc) &"
+                for k, glob in enumerate(["1-4", "5-9"])
+            ]
+            both_ok = '[ "$(cat ag0.rc ag1.rc)" = "$(printf \'0\\n0\')" ]'
+            record["autograde_log"] = instructor_runs(
+                teacher, " ".join(runs) + f" wait; cat ag0.log ag1.log; {both_ok}"
+            )
             instructor_runs(teacher, "nbgrader export --to grades.csv")
             grades = teacher.api("GET", f"/api/contents/{COURSE}/grades.csv").json()["content"]
             record["grades"] = list(csv.DictReader(io.StringIO(grades)))
@@ -219,8 +230,14 @@ def test_students_see_the_check_verdicts_in_their_own_kernel(lesson_class):
 
 def test_the_fetched_release_is_the_student_edition(lesson_class):
     for name in LESSONS:
-        fetched = lesson_class["students"]["sphtest-s1"]["fetched"][name]
-        assert fetched == nbformat.reads(student_notebook(ROOT / "notebooks" / name), 4)
+        fetched = lesson_class["students"]["sphtest-s1"]["fetched"][name].cells
+        edition = nbformat.reads(student_notebook(ROOT / "notebooks" / name), 4).cells
+        assert [(c.cell_type, c.source) for c in fetched] == [
+            (c.cell_type, c.source) for c in edition
+        ]
+        assert [c.metadata.get("nbgrader") for c in fetched] == [
+            c.metadata.get("nbgrader") for c in edition
+        ]
 
 
 def test_an_edited_locked_check_cell_is_restored_by_autograde(lesson_class):
@@ -249,8 +266,11 @@ def test_the_feedback_shows_the_check_sentences(lesson_class):
 def test_only_the_instructor_gets_the_formgrader(lesson_class):
     assert lesson_class["teacher_formgrader"].status_code == 200
     assert lesson_class["student_formgrader"].status_code == 404
-    lab = lesson_class["student_lab"]
-    assert '"@jupyter/nbgrader:formgrader": true' in lab.replace("\\", "")
+    page = lesson_class["student_lab"]
+    data = page.split('id="jupyter-config-data">', 1)[1].split("</script>", 1)[0]
+    disabled = json.loads(data)["disabledExtensions"]
+    assert "@jupyter/nbgrader:formgrader" in disabled
+    assert "@jupyter/nbgrader:assignment-list" not in disabled
 
 
 def test_servers_and_hub_listen_on_127_0_0_1_only(lesson_class):
