@@ -364,7 +364,7 @@ class Classroom:
 
     # the hub --------------------------------------------------------------------------------
 
-    def start_hub(self, timeout: float = 60.0) -> None:
+    def start_hub(self, timeout: float = 180.0) -> None:
         """Run hub/start.py and poll the hub's API until it answers."""
         with self.log.open("w") as log:
             self.hub = subprocess.Popen(
