@@ -21,6 +21,7 @@ import io
 import json
 import os
 import pwd
+import re
 import socket
 import subprocess
 import sys
@@ -267,8 +268,8 @@ def test_only_the_instructor_gets_the_formgrader(lesson_class):
     assert lesson_class["teacher_formgrader"].status_code == 200
     assert lesson_class["student_formgrader"].status_code == 404
     page = lesson_class["student_lab"]
-    data = page.split('id="jupyter-config-data">', 1)[1].split("</script>", 1)[0]
-    disabled = json.loads(data)["disabledExtensions"]
+    data = re.search(r'id="jupyter-config-data"[^>]*>(.*?)</script>', page, re.DOTALL)
+    disabled = json.loads(data.group(1))["disabledExtensions"]
     assert "@jupyter/nbgrader:formgrader" in disabled
     assert "@jupyter/nbgrader:assignment-list" not in disabled
 
