@@ -64,7 +64,10 @@ class Peak(threading.Thread):
 
     def run(self) -> None:
         while not self.stop.is_set():
-            processes = self.user.server_processes()
+            try:
+                processes = self.user.server_processes()
+            except KeyError:  # the account is gone: the run failed
+                return
             kernels = [p for p in processes if p.pid != self.server_pid]
             total, kernel = memory(processes), memory(kernels)
             self.total = tuple(map(max, self.total, total))

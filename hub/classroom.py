@@ -220,6 +220,20 @@ class User:
         return processes_of(self.uid)
 
 
+def decode(frame: str | bytes) -> dict:
+    """A kernel message from the websocket: JSON text, or binary (a widget's buffers).
+
+    A binary frame is the count of parts and their offsets (big-endian uint32), then the parts;
+    the first part is the message's JSON.
+    """
+    if isinstance(frame, str):
+        return json.loads(frame)
+    count = int.from_bytes(frame[:4], "big")
+    offsets = [int.from_bytes(frame[4 + 4 * k : 8 + 4 * k], "big") for k in range(count)]
+    end = offsets[1] if count > 1 else len(frame)
+    return json.loads(frame[offsets[0] : end])
+
+
 class Kernel:
     """Runs code in a kernel over its websocket, as JupyterLab does, collecting the outputs."""
 
@@ -251,7 +265,7 @@ class Kernel:
         self.connection.send(json.dumps({**message, "channel": "shell", "buffers": []}))
         outputs = []
         while True:
-            reply = json.loads(self.connection.recv())
+            reply = decode(self.connection.recv())
             if reply.get("parent_header", {}).get("msg_id") != msg_id:
                 continue
             kind = reply["msg_type"]
