@@ -34,6 +34,7 @@ if ! cmp -s "$HUB_ENV/requirements.txt" "$HUB_ENV/.installed" 2>/dev/null; then
 fi
 # the library from this checkout, copied into the venv (a student cannot read the checkout)
 "$HUB_ENV/bin/pip" install --disable-pip-version-check -q --no-deps --force-reinstall "$ROOT"
+rm -rf "$ROOT/build"  # setuptools' leftovers in the checkout
 # the proxy, exactly as locked
 if [ "$PROXY" != no ]; then
   mkdir -p "$HUB_ENV/proxy"
