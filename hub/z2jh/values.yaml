@@ -15,12 +15,12 @@ singleuser:
     tag: "1"
   cmd: jupyterhub-singleuser
   defaultUrl: /lab
-  # Measured on the local hub: one student's server and kernel peak at PEAK_PSS MB PSS
-  # (PEAK_RSS MB RSS) on the shock-tube lesson, the heaviest. The guarantee is that peak, rounded
+  # Measured on the local hub: one student's server and kernel peak at 266 MB PSS
+  # (307 MB RSS) on the shock-tube lesson, the heaviest. The guarantee is that peak, rounded
   # up; the limit leaves room for a student's own larger runs (a kernel past it is restarted).
   memory:
-    guarantee: GUARANTEE
-    limit: LIMIT
+    guarantee: 320M
+    limit: 1G
   cpu:
     guarantee: 0.25
     limit: 1
