@@ -78,7 +78,7 @@ def check_pressure_function(my_pressure_function: Callable[..., Any]) -> None:
         for gamma in (1.4, 5.0 / 3.0)
     ]
     for p, rho_k, p_k, gamma in cases:
-        expected = pressure_function(p, (rho_k, 0.0, p_k), gamma)[0]
+        expected = pressure_function(p, (rho_k, 0.0, p_k), gamma=gamma)[0]
         call = f"{my_pressure_function.__name__}({p:g}, {rho_k:g}, {p_k:g}, {gamma:.4g})"
         got = _number(_call(my_pressure_function, p, rho_k, p_k, gamma), call, "one number, f_K(p)")
         if _close(got, expected) or (expected == 0.0 and got == 0.0):
@@ -124,8 +124,8 @@ def _star_pressure(
     """
     p = 0.5 * (left[2] + right[2])
     for _ in range(steps):
-        f_l, d_l = pressure_function(p, (left[0], 0.0, left[2]), gamma)
-        f_r, d_r = pressure_function(p, (right[0], 0.0, right[2]), gamma)
+        f_l, d_l = pressure_function(p, (left[0], 0.0, left[2]), gamma=gamma)
+        f_r, d_r = pressure_function(p, (right[0], 0.0, right[2]), gamma=gamma)
         new = p - (f_l + f_r + jump * (right[1] - left[1])) / (d_l + d_r)
         if not floor and not new > 0:
             return new
@@ -162,7 +162,7 @@ def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
         ("your my_pressure_function of exercise 1",),
     )
     for k, (left, right) in enumerate(_TORO_TESTS, start=1):
-        expected = star_state(left, right, 1.4)[0]
+        expected = star_state(left, right, gamma=1.4)[0]
         call = f"{my_star_pressure.__name__}(left, right, 1.4)"
         keep = ""
         if not _star_pressure(left, right, 1.4, floor=False) > 0:
@@ -368,7 +368,7 @@ def check_time_step(my_time_step: Callable[..., Any]) -> None:
         v = rng.normal(0.0, 1.0, n) * (trial > 0)
         c = rng.uniform(0.5, 2.0, n)
         h = rng.uniform(0.02, 0.06, n)
-        expected = courant_time_step(x, v, c, h, 0.3)
+        expected = courant_time_step(x, v, c, h, courant=0.3)
         call = f"{my_time_step.__name__}(x, v, c, h, 0.3)"
         got = _number(
             _call(
