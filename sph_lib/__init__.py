@@ -24,6 +24,8 @@ solver, :mod:`sph_lib.riemann`). Self-gravity: :func:`self_gravity` and
 :func:`zeldovich_positions`).
 """
 
+from importlib import metadata as _metadata
+
 from .adaptive import AdaptiveSmoothing, adaptive_smoothing_lengths, newton_update
 from .density import (
     BOUNDARIES,
@@ -79,7 +81,10 @@ from .particles import (
 from .plotting import OKABE_ITO, plot_density_sweep, plot_shock_tube, use_course_style
 from .riemann import RiemannSolution, StarState, exact_riemann
 
-__version__ = "0.1.0"
+try:  # the one version number, pyproject.toml's, from the installed package's metadata
+    __version__ = _metadata.version("sph_lib")
+except _metadata.PackageNotFoundError:  # a checkout that was never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "BOUNDARIES",
