@@ -2,7 +2,10 @@
 #   make lab    - a student's JupyterLab on student/, the student edition (made the first time,
 #                 new lessons added later; a notebook you changed is never overwritten)
 #   make instructor-lab - JupyterLab on notebooks/, the instructor edition with the solutions
-#   make test   - the whole test suite (library, CLI, style)
+#   make test   - the whole test suite: library, CLI, style, strict nbval on every lesson,
+#                 editions, reports in a browser (each lesson executed once, two at a time)
+#   make test-fast - the inner loop (under a minute): everything but the tests marked
+#                 notebook, browser, nbgrader or hub (see pyproject.toml's markers)
 #   make run    - the exercise from the command line: results/sph_density_n100.{txt,png}
 #   make notebooks - re-execute notebooks/ in place, top to bottom, fresh python3 kernel
 #   make student   - the student edition in student/: solutions stubbed, outputs cleared;
@@ -25,7 +28,7 @@ REPORTS ?= reports
 ALLOW_ERRORS ?=
 FORCE ?=
 
-.PHONY: lab instructor-lab test run bench notebooks student stamp report app clean
+.PHONY: lab instructor-lab test test-fast run bench notebooks student stamp report app clean
 
 LESSONS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
 
@@ -46,6 +49,10 @@ instructor-lab: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+FAST := not notebook and not browser and not nbgrader and not hub
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -m "$(FAST)"
 
 run: $(STAMP)
 	$(BIN)/python -m sph_lib --out results

@@ -30,6 +30,7 @@ if not CHROMIUM.exists():
         pytest.fail(reason, pytrace=False)
     pytest.skip(reason, allow_module_level=True)
 sync_api = pytest.importorskip("playwright.sync_api", reason="Playwright is not installed")
+pytestmark = pytest.mark.browser
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -105,14 +106,16 @@ def new_page(browser, allowed=LOCAL):
 
 
 @pytest.fixture(scope="module")
-def reports(tmp_path_factory):
+def reports(tmp_path_factory, executed_lessons):
+    """The reports of the session's run of the lessons, by the report command (``--executed``)."""
     out = tmp_path_factory.mktemp("reports")
     result = subprocess.run(
         [
             sys.executable,
             "-m",
             "sph_lib.course.reports",
-            str(ROOT / "notebooks"),
+            str(executed_lessons.folder()),
+            "--executed",
             "--out",
             str(out),
         ],

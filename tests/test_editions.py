@@ -10,7 +10,6 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from nbclient import NotebookClient
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from sph_lib.course.editions import (
@@ -28,14 +27,9 @@ INSTRUCTOR = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
 
 @pytest.fixture(scope="module")
-def student_dir(tmp_path_factory):
-    target = tmp_path_factory.mktemp("student")
-    result = subprocess.run(
-        [sys.executable, "-m", "sph_lib.course.editions", str(ROOT / "notebooks"), str(target)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+def student_dir(student_edition):
+    """The student edition, written once per session by the editions command line."""
+    target, result = student_edition
     assert result.returncode == 0, result.stderr
     assert f"student edition: {len(INSTRUCTOR)} notebook(s)" in result.stdout
     return target
@@ -81,7 +75,7 @@ def test_a_solution_block_outside_a_stamped_cell_is_refused(tmp_path):
 
 
 def test_every_instructor_notebook_has_at_least_two_exercises_with_checks():
-    assert len(INSTRUCTOR) == 10
+    assert len(INSTRUCTOR) >= 10  # found by name: lessons added later are checked too
     for path in INSTRUCTOR:
         cells = nbformat.read(path, as_version=4).cells
         exercises = [k for k, c in enumerate(cells) if c.cell_type == "code" and BEGIN in c.source]
@@ -117,21 +111,9 @@ def test_student_edition_has_no_solutions_and_no_outputs(student_dir):
                 assert theirs.source == mine.source  # check cells and all other code kept
 
 
-def _run(path):
-    notebook = nbformat.read(path, as_version=4)
-    NotebookClient(
-        notebook,
-        timeout=120,
-        kernel_name="python3",
-        allow_errors=True,
-        resources={"metadata": {"path": str(path.parent)}},
-    ).execute()
-    return notebook
-
-
 @pytest.mark.parametrize("name", [p.name for p in INSTRUCTOR])
-def test_student_check_cells_fail_with_not_implemented(student_dir, name):
-    notebook = _run(student_dir / name)
+def test_student_check_cells_fail_with_not_implemented(executed_student_edition, name):
+    notebook = executed_student_edition[name]  # run once, top to bottom, in a fresh kernel
     checks = 0
     for cell in notebook.cells:
         if cell.cell_type != "code":

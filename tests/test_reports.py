@@ -162,3 +162,40 @@ def test_figures_get_alt_text_from_the_figure_or_a_caption_and_no_cdn_is_left(tm
     assert "No description has been provided" not in text
     # the inlined scripts (require.js, widget renderer, MathJax) keep no CDN address at all
     assert CDN.search(text) is None, CDN.search(text)
+
+
+def test_executed_notebooks_are_exported_as_they_are_without_a_kernel(tmp_path):
+    """--executed (the test suite's single run of each lesson): no kernel, nothing re-run."""
+    lessons = tmp_path / "executed"
+    lessons.mkdir()
+    make_notebook(lessons / "01_ran.ipynb", "01 · Ran", "raise SystemExit('never run again')")
+    notebook = nbformat.read(lessons / "01_ran.ipynb", as_version=4)
+    notebook.cells[1].execution_count = 1
+    notebook.cells[1].outputs = [
+        nbformat.v4.new_output("stream", name="stdout", text="the saved output\n")
+    ]
+    nbformat.write(notebook, lessons / "01_ran.ipynb")
+    out = tmp_path / "reports"
+    result = run_reports(lessons, "--out", out, "--executed")
+    assert result.returncode == 0, result.stderr
+    assert "[1/1] 01_ran.ipynb: exporting (executed before) ... done in" in result.stdout
+    assert "the saved output" in (out / "01_ran.html").read_text()
+    # an error saved in it stops the report, unless allowed; an unexecuted notebook is refused
+    notebook.cells[1].outputs = [
+        nbformat.v4.new_output("error", ename="KeyError", evalue="'n'", traceback=[])
+    ]
+    nbformat.write(notebook, lessons / "01_ran.ipynb")
+    make_notebook(lessons / "02_not_run.ipynb", "02 · Not run", "print(2)")
+    result = run_reports(lessons, "--out", out, "--executed")
+    assert result.returncode == 1
+    assert (
+        "report stopped: 01_ran.ipynb failed in code cell 1 (\"raise SystemExit('never run "
+        "again')\"): KeyError: 'n'"
+    ) in result.stderr
+    result = run_reports(lessons, "--out", out, "--executed", "--allow-errors")
+    assert result.returncode == 1
+    assert "errors kept in 1 place(s): KeyError: 'n'" in result.stdout
+    assert (
+        "report stopped: 02_not_run.ipynb is not executed (code cell 1 has no execution count): "
+        "execute it first, or leave out --executed"
+    ) in result.stderr

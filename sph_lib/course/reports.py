@@ -2,8 +2,10 @@
 
 Command line: ``python -m sph_lib.course.reports``.
 
-Each notebook is executed top to bottom in a fresh ``python3`` kernel (widget state saved) and
-exported with nbconvert's HTML exporter through the template in ``report_template/``. That
+Each notebook is executed top to bottom in a fresh ``python3`` kernel (widget state saved,
+:func:`execute_notebook`) and exported with nbconvert's HTML exporter through the template in
+``report_template/``; notebooks executed that way before (the test suite's single run of each
+lesson) are exported as they are with ``--executed``, without a kernel. That
 template inlines the three scripts a report needs, so that a report is one file with no
 reference to any remote URL:
 
@@ -49,10 +51,12 @@ __all__ = [
     "Asset",
     "asset_cache",
     "build_reports",
+    "execute_notebook",
     "failing_exercises",
     "fetch_assets",
     "main",
     "prepare_for_report",
+    "report_client",
 ]
 
 TEMPLATE_DIR = Path(__file__).resolve().parent / "report_template"
@@ -322,8 +326,99 @@ def _failed_cell(notebook: nbformat.NotebookNode) -> tuple[int, str, str]:
     return 0, "", ""
 
 
+def report_client(
+    notebook: nbformat.NotebookNode, folder: Path, *, allow_errors: bool = False
+) -> NotebookClient:
+    """The client that executes a notebook for a report, not started yet.
+
+    A fresh ``python3`` kernel started in ``folder``, with :data:`ALT_TEXT_STARTUP` run first
+    (every figure describes itself), widget state saved, 300 s per cell.
+
+    Parameters
+    ----------
+    notebook : nbformat.NotebookNode
+        The notebook, executed in place by ``client.execute()``.
+    folder : pathlib.Path
+        The kernel's working directory (the notebook's own folder).
+    allow_errors : bool, default False
+        Keep going past cells that raise, the errors kept in their outputs.
+
+    Returns
+    -------
+    nbclient.NotebookClient
+        The client; its ``km`` is the kernel's manager once started.
+    """
+    return NotebookClient(
+        notebook,
+        timeout=300,
+        kernel_name="python3",
+        allow_errors=allow_errors,
+        resources={"metadata": {"path": str(folder)}},
+        extra_arguments=[f"--IPKernelApp.exec_lines={ALT_TEXT_STARTUP}"],
+    )
+
+
+def execute_notebook(path: Path, *, allow_errors: bool = False) -> nbformat.NotebookNode:
+    """Execute a notebook top to bottom for a report (see :func:`report_client`).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The notebook; its kernel runs in the notebook's folder. The file is not changed.
+    allow_errors : bool, default False
+        Keep going past cells that raise, the errors kept in their outputs.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The executed notebook.
+
+    Raises
+    ------
+    ReportError
+        If a cell raises (without ``allow_errors``): names the notebook, the code cell and the
+        error.
+    """
+    notebook = nbformat.read(path, as_version=4)
+    try:
+        # the kernel's own stderr (a start-up warning about TCP) would break a progress line
+        report_client(notebook, path.parent, allow_errors=allow_errors).execute(
+            stderr=subprocess.DEVNULL
+        )
+    except CellExecutionError as error:
+        message = _stopped(path, notebook) or f"report stopped: {path.name}: {error}"
+        raise ReportError(message) from None
+    return notebook
+
+
+def _stopped(path: Path, notebook: nbformat.NotebookNode) -> str:
+    """The one-line reason a report stops at an executed notebook's first error, or ''."""
+    index, first, message = _failed_cell(notebook)
+    if not index:
+        return ""
+    return (
+        f"report stopped: {path.name} failed in code cell {index} ({first!r}): "
+        f"{message.splitlines()[0]}"
+    )
+
+
+def _read_executed(path: Path, *, allow_errors: bool) -> nbformat.NotebookNode:
+    """A notebook executed before, checked to be executed (and, unless allowed, without errors)."""
+    notebook = nbformat.read(path, as_version=4)
+    code = [c for c in notebook.cells if c.cell_type == "code" and c.source.strip()]
+    unrun = next((k for k, c in enumerate(code, start=1) if c.execution_count is None), None)
+    if unrun is not None:
+        raise ReportError(
+            f"report stopped: {path.name} is not executed (code cell {unrun} has no execution "
+            "count): execute it first, or leave out --executed"
+        )
+    if not allow_errors and _stopped(path, notebook):
+        raise ReportError(_stopped(path, notebook))
+    return notebook
+
+
 def build_reports(
-    notebooks: Sequence[Path], out: Path, *, allow_errors: bool = False
+    notebooks: Sequence[Path], out: Path, *, allow_errors: bool = False, executed: bool = False
 ) -> list[Path]:
     """Execute each notebook and write ``out/NN_name.html`` and ``out/index.html``.
 
@@ -336,6 +431,9 @@ def build_reports(
     allow_errors : bool, default False
         Keep going past cells that raise (for a student's unfinished edition); the errors are
         shown in the report and listed at the end.
+    executed : bool, default False
+        The notebooks were executed before by :func:`execute_notebook` (the figures' alt text
+        comes from its kernel): export them as they are, without a kernel.
 
     Returns
     -------
@@ -345,8 +443,8 @@ def build_reports(
     Raises
     ------
     ReportError
-        If a notebook fails (without ``allow_errors``): names the notebook and the cell.
-        Reports written before it stay.
+        If a notebook fails (without ``allow_errors``), or with ``executed`` is not executed
+        or holds an error: names the notebook and the cell. Reports written before it stay.
     """
     assets = fetch_assets()
     scripts = {name: _inline_script(path) for name, path in assets.items()}
@@ -358,28 +456,18 @@ def build_reports(
     start_all = time.perf_counter()
     for number, path in enumerate(notebooks, start=1):
         prefix = f"[{number}/{len(notebooks)}] {path.name}"
-        print(f"{prefix}: executing ...", end=" ", flush=True)
+        verb = "exporting (executed before)" if executed else "executing"
+        print(f"{prefix}: {verb} ...", end=" ", flush=True)
         start = time.perf_counter()
-        notebook = nbformat.read(path, as_version=4)
-        client = NotebookClient(
-            notebook,
-            timeout=300,
-            kernel_name="python3",
-            allow_errors=allow_errors,
-            resources={"metadata": {"path": str(path.parent)}},
-            extra_arguments=[f"--IPKernelApp.exec_lines={ALT_TEXT_STARTUP}"],
-        )
         try:
-            # the kernel's own stderr (a start-up warning about TCP) would break the progress line
-            client.execute(stderr=subprocess.DEVNULL)
-        except CellExecutionError as error:
-            index, first, message = _failed_cell(notebook)
+            if executed:
+                notebook = _read_executed(path, allow_errors=allow_errors)
+            else:
+                notebook = execute_notebook(path, allow_errors=allow_errors)
+        except ReportError:
             print("failed")
-            raise ReportError(
-                f"report stopped: {path.name} failed in code cell {index} ({first!r}): "
-                f"{message.splitlines()[0] if message else error}"
-            ) from None
-        executed = time.perf_counter() - start
+            raise
+        seconds = time.perf_counter() - start  # the execution
         prepare_for_report(notebook)
         body, _ = exporter.from_notebook_node(
             notebook, resources={"sph_scripts": scripts, "metadata": {"name": path.stem}}
@@ -399,7 +487,9 @@ def build_reports(
             if failures
             else ""
         )
-        print(f"done in {executed:.1f} s; {target} ({size:.1f} MB){note}", flush=True)
+        if executed:  # nothing ran: the export's time
+            seconds = time.perf_counter() - start
+        print(f"done in {seconds:.1f} s; {target} ({size:.1f} MB){note}", flush=True)
     index = _write_index(out, entries)
     written.append(index)
     total = sum(p.stat().st_size for p in written) / 2**20
@@ -485,6 +575,9 @@ def _collect(arguments: Sequence[str]) -> list[Path]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line: ``python -m sph_lib.course.reports [NOTEBOOK_OR_DIR ...] --out DIR``.
 
+    ``--allow-errors`` keeps cells that raise; ``--executed`` exports notebooks executed before
+    by :func:`execute_notebook` without running them again.
+
     Parameters
     ----------
     argv : sequence of str, optional
@@ -511,6 +604,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         action="store_true",
         help="keep cells that raise (a student's unfinished work) in the report",
     )
+    parser.add_argument(
+        "--executed",
+        action="store_true",
+        help="the notebooks were executed for a report before (the test suite's copies): "
+        "export them as they are, no kernel",
+    )
     args = parser.parse_args(argv)
     try:
         notebooks = _collect(args.notebooks)
@@ -518,7 +617,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"report: error: {error}", file=sys.stderr)
         return 2
     try:
-        build_reports(notebooks, args.out, allow_errors=args.allow_errors)
+        build_reports(notebooks, args.out, allow_errors=args.allow_errors, executed=args.executed)
     except ReportError as error:
         print(f"\n{error}", file=sys.stderr)
         return 1

@@ -1,0 +1,382 @@
+"""pytest plugin: each notebook is executed once per test session, and every test reads that run.
+
+Loaded with ``-p notebook_runs`` by the pytest options in ``pyproject.toml`` (``tests/`` is on
+the ``pythonpath``), so ``python -m pytest notebooks/04_density.ipynb`` uses it too.
+
+* **One run per notebook.** :class:`NotebookRuns` executes notebooks ``--notebook-jobs`` at a
+  time (default 2, the machine's two cores), each with
+  :func:`sph_lib.course.reports.report_client`: a fresh ``python3`` kernel in the notebook's
+  folder, the reports' figure descriptions, widget state saved, errors kept in the outputs.
+  The executed copies are written to ``<cache>/executed/``; the cache is a temporary folder
+  removed at the end, or ``--notebook-cache DIR``, kept. Once collection is done, every run
+  the selected tests need is queued, longest first (by the timings saved in the notebook),
+  and the tests that read runs are moved to the end, so the library tests run meanwhile.
+* **Strict nbval on that run.** ``--nbval`` still decides what is collected; the collector is
+  swapped for :class:`ExecutedNotebook`, whose items are nbval's own :class:`IPyNbCell` with
+  only the execution replaced: nbval's cell options (tags ``nbval-ignore-output``,
+  ``nbval-skip``, ``raises-exception`` and the comment markers), ``--nbval-sanitize-with``,
+  ``--nbval-lax``, its output comparison and its failure report are used unchanged. A cell
+  that raises, a changed output, a missing or an unexpected one fails its item.
+* **The student edition**, written once by ``python -m sph_lib.course.editions`` and
+  executed in the same pool (fixture ``executed_student_edition``).
+* **Markers.** ``notebook`` is put on every item that reads a run (the nbval items and the
+  tests using ``notebook_runs``, ``executed_lessons`` or ``executed_student_edition``);
+  ``browser``, ``nbgrader`` and ``hub`` are set by their modules (``pytestmark``). All are
+  registered in ``pyproject.toml``.
+"""
+
+from __future__ import annotations
+
+import copy
+import datetime
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Iterable, Iterator, Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbval.plugin import IPyNbCell, IPyNbFile, coalesce_streams
+
+ROOT = Path(__file__).resolve().parents[1]
+LESSONS = ROOT / "notebooks"
+NOTEBOOK_GLOB = "[0-9][0-9]_*.ipynb"
+RUN_FIXTURES = ("notebook_runs", "executed_lessons", "executed_student_edition")
+RUNS_KEY = pytest.StashKey["NotebookRuns"]()
+
+
+def lessons() -> list[Path]:
+    """The lessons, ``notebooks/NN_name.ipynb``, found by name (new ones included)."""
+    return sorted(LESSONS.glob(NOTEBOOK_GLOB))
+
+
+def saved_seconds(path: Path) -> float:
+    """How long the saved run of a notebook took (0 if it holds no timings)."""
+    try:
+        cells = nbformat.read(path, as_version=4).cells
+    except (OSError, ValueError):
+        return 0.0
+    stamps = [
+        stamp
+        for cell in cells
+        for stamp in (
+            cell.metadata.get("execution", {}).get("iopub.execute_input"),
+            cell.metadata.get("execution", {}).get("shell.execute_reply"),
+        )
+        if stamp
+    ]
+    if not stamps:
+        return 0.0
+    times = [datetime.datetime.fromisoformat(s.replace("Z", "+00:00")) for s in stamps]
+    return (max(times) - min(times)).total_seconds()
+
+
+class NotebookRuns:
+    """Executes each notebook once, ``jobs`` at a time, and hands out the executed notebook.
+
+    Parameters
+    ----------
+    cache : pathlib.Path
+        Folder of the executed copies (``executed/``) and the student edition (``student/``).
+    jobs : int
+        Notebooks executed at the same time.
+    """
+
+    def __init__(self, cache: Path, jobs: int) -> None:
+        self.cache = cache
+        self._pool = ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="notebook-run")
+        self._futures: dict[Path, Future] = {}
+        self._clients: dict[Path, object] = {}
+        self._lock = threading.Lock()
+        self._student: tuple[Path, subprocess.CompletedProcess] | None = None
+        self.seconds: dict[Path, float] = {}
+        self.executions = 0
+
+    def executed_path(self, path: Path) -> Path:
+        """Where the executed copy of ``path`` is written."""
+        path = path.resolve()
+        try:
+            folder = path.parent.relative_to(ROOT)
+        except ValueError:
+            folder = Path(path.parent.name)
+        return self.cache / "executed" / folder / path.name
+
+    def submit(self, paths: Iterable[Path]) -> None:
+        """Queue the notebooks not queued yet, longest first."""
+        with self._lock:
+            new = [p.resolve() for p in paths if p.resolve() not in self._futures]
+            for path in sorted(dict.fromkeys(new), key=saved_seconds, reverse=True):
+                self._futures[path] = self._pool.submit(self._run, path)
+
+    def _run(self, path: Path) -> nbformat.NotebookNode:
+        from sph_lib.course.reports import report_client
+
+        start = time.perf_counter()
+        self.executions += 1
+        notebook = nbformat.read(path, as_version=4)
+        client = report_client(notebook, path.parent, allow_errors=True)
+        self._clients[path] = client
+        try:
+            client.execute(stderr=subprocess.DEVNULL)
+        finally:
+            self._clients.pop(path, None)
+        target = self.executed_path(path)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        nbformat.write(notebook, target)
+        self.seconds[path] = time.perf_counter() - start
+        return notebook
+
+    def result(self, path: Path) -> nbformat.NotebookNode:
+        """The executed notebook (queued now if it was not), once its run is done.
+
+        A copy: a test may change it. Raises what the run raised (a dead kernel, a timeout).
+        """
+        self.submit([path])
+        return copy.deepcopy(self._futures[path.resolve()].result())
+
+    def student_edition(self) -> tuple[Path, subprocess.CompletedProcess]:
+        """The student edition of the lessons, written once by the editions command line."""
+        with self._lock:
+            if self._student is None:
+                target = self.cache / "student"
+                result = subprocess.run(
+                    [sys.executable, "-m", "sph_lib.course.editions", str(LESSONS), str(target)],
+                    capture_output=True,
+                    text=True,
+                    timeout=300,
+                )
+                self._student = (target, result)
+        return self._student
+
+    def close(self) -> None:
+        """Drop the queued runs and stop the kernels still running (by their process id)."""
+        for future in self._futures.values():
+            future.cancel()
+        for client in list(self._clients.values()):
+            provisioner = getattr(getattr(client, "km", None), "provisioner", None)
+            pid = getattr(provisioner, "pid", None)
+            if pid:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    pass
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class ExecutedFolder(Mapping):
+    """The runs of the notebooks of one folder: ``name -> executed notebook`` (waits for it).
+
+    Parameters
+    ----------
+    runs : NotebookRuns
+        The session's runs.
+    paths : list of pathlib.Path
+        The notebooks (queued already).
+    """
+
+    def __init__(self, runs: NotebookRuns, paths: list[Path]) -> None:
+        self._runs = runs
+        self._paths = {path.name: path for path in paths}
+
+    def __getitem__(self, name: str) -> nbformat.NotebookNode:
+        return self._runs.result(self._paths[name])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._paths)
+
+    def __len__(self) -> int:
+        return len(self._paths)
+
+    def folder(self) -> Path:
+        """The folder of the executed copies, once every run is done (raises if one failed)."""
+        for name in self:
+            self._runs.result(self._paths[name])
+        return self._runs.executed_path(next(iter(self._paths.values()))).parent
+
+
+# --- nbval on the session's run --------------------------------------------------------------
+
+
+class ExecutedNotebook(IPyNbFile):
+    """nbval's notebook collector, reading the session's run instead of starting a kernel."""
+
+    executed: nbformat.NotebookNode | None = None
+
+    def collect(self):
+        for item in super().collect():
+            yield ExecutedCell.from_parent(
+                self, name=item.name, cell_num=item.cell_num, cell=item.cell, options=item.options
+            )
+
+    def setup(self):
+        self.setup_sanitize_files()
+        self.executed = self.config.stash[RUNS_KEY].result(self.path)
+        self.ran = [cell for cell in self.executed.cells if cell.cell_type == "code"]
+
+    def teardown(self):
+        self.executed = None
+
+
+class ExecutedCell(IPyNbCell):
+    """nbval's cell item: the outputs come from the session's run, the checks are nbval's."""
+
+    def runtest(self):
+        if self.options["skip"]:
+            pytest.skip()
+        ran = self.parent.ran[self.cell_num]
+        if ran.source != self.cell.source:
+            self.raise_cell_error("the executed copy does not match the notebook (changed?)")
+        outs = [nbformat.from_dict(copy.deepcopy(dict(output))) for output in ran.outputs]
+        self.test_outputs = outs
+        errors = [output for output in outs if output.output_type == "error"]
+        if errors and not self.options["check_exception"]:
+            self.raise_cell_error(
+                "Cell execution caused an exception", "\n" + "\n".join(errors[0].traceback)
+            )
+        outs[:] = coalesce_streams(outs)
+        # from here on as nbval's IPyNbCell.runtest
+        unrun = self.cell.execution_count is None
+        if unrun and self.cell.outputs:
+            self.raise_cell_error("Unrun reference cell has outputs")
+        if (
+            self.options["check"]
+            and not unrun
+            and not self.compare_outputs(outs, coalesce_streams(self.cell.outputs))
+        ):
+            self.raise_cell_error("Cell outputs differ", "\n".join(self.comparison_traceback))
+
+
+# --- hooks -----------------------------------------------------------------------------------
+
+
+def pytest_addoption(parser):
+    group = parser.getgroup("notebook runs", "each notebook executed once per session")
+    group.addoption(
+        "--notebook-jobs",
+        type=int,
+        default=2,
+        help="notebooks executed at the same time (default 2)",
+    )
+    group.addoption(
+        "--notebook-cache",
+        default=None,
+        help="keep the executed notebooks and the student edition in this folder "
+        "(default: a temporary folder, removed at the end)",
+    )
+
+
+def pytest_configure(config):
+    folder = config.getoption("notebook_cache")
+    if folder:
+        cache, remove = Path(folder).resolve(), False
+        if cache.exists():
+            shutil.rmtree(cache)
+        cache.mkdir(parents=True)
+    else:
+        cache, remove = Path(tempfile.mkdtemp(prefix="sph-notebook-runs-")), True
+    config.stash[RUNS_KEY] = NotebookRuns(cache, max(1, config.getoption("notebook_jobs")))
+
+    def close():
+        config.stash[RUNS_KEY].close()
+        if remove:
+            shutil.rmtree(cache, ignore_errors=True)
+
+    config.add_cleanup(close)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_collect_file(file_path, parent):
+    collected = yield
+    return [
+        ExecutedNotebook.from_parent(parent, path=file_path) if type(node) is IPyNbFile else node
+        for node in collected
+    ]
+
+
+def reads_runs(item: pytest.Item) -> bool:
+    """Whether a test item reads a notebook run."""
+    return isinstance(item, ExecutedCell) or any(
+        name in getattr(item, "fixturenames", ()) for name in RUN_FIXTURES
+    )
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Mark the items that read runs ``notebook`` (before ``-m`` selects), and run them last.
+
+    A whole test file moves, so that its module fixtures are set up once.
+    """
+    files = set()
+    for item in items:
+        if reads_runs(item):
+            item.add_marker(pytest.mark.notebook)
+            files.add(item.path)
+    items[:] = sorted(items, key=lambda item: item.path in files)  # stable: order kept
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtestloop(session):
+    """Queue, before the first test, every run the selected tests read."""
+    if session.config.option.collectonly:
+        return
+    runs = session.config.stash[RUNS_KEY]
+    fixtures = {name for item in session.items for name in getattr(item, "fixturenames", ())}
+    if "executed_lessons" in fixtures:
+        runs.submit(lessons())
+    runs.submit(item.parent.path for item in session.items if isinstance(item, ExecutedCell))
+    if "executed_student_edition" in fixtures:
+        folder, result = runs.student_edition()
+        if result.returncode == 0:
+            runs.submit(sorted(folder.glob(NOTEBOOK_GLOB)))
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    runs = config.stash[RUNS_KEY]
+    if runs.seconds:
+        total = sum(runs.seconds.values())
+        slowest = max(runs.seconds, key=runs.seconds.get)
+        terminalreporter.write_line(
+            f"notebook runs: {runs.executions} run(s) of {len(runs.seconds)} notebook(s), "
+            f"{total:.0f} s in all (slowest {slowest.name}, "
+            f"{runs.seconds[slowest]:.0f} s), {config.getoption('notebook_jobs')} at a time"
+        )
+
+
+# --- fixtures --------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="session")
+def notebook_runs(request) -> NotebookRuns:
+    """The session's runs: ``notebook_runs.result(path)`` is a notebook executed once."""
+    return request.config.stash[RUNS_KEY]
+
+
+@pytest.fixture(scope="session")
+def executed_lessons(notebook_runs) -> ExecutedFolder:
+    """Every lesson's run, by file name; ``.folder()``: the executed copies' folder."""
+    paths = lessons()
+    notebook_runs.submit(paths)
+    return ExecutedFolder(notebook_runs, paths)
+
+
+@pytest.fixture(scope="session")
+def student_edition(request) -> tuple[Path, subprocess.CompletedProcess]:
+    """The student edition of the lessons (folder, and the editions command's result)."""
+    return request.config.stash[RUNS_KEY].student_edition()  # writing it executes nothing
+
+
+@pytest.fixture(scope="session")
+def executed_student_edition(notebook_runs, student_edition) -> ExecutedFolder:
+    """Every student notebook's run (from a fresh ``python3`` kernel), by file name."""
+    folder, result = student_edition
+    assert result.returncode == 0, result.stderr
+    paths = sorted(folder.glob(NOTEBOOK_GLOB))
+    notebook_runs.submit(paths)
+    return ExecutedFolder(notebook_runs, paths)
