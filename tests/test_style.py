@@ -10,8 +10,8 @@ import pytest
 from numpydoc.validate import validate
 
 import sph_lib
-from sph_lib import adaptive, cli, hydro, io, riemann, shock_tube
-from sph_lib.course import alt_text, checks, editions, handin, release, reports, widgets
+from sph_lib import adaptive, cli, gravity, hydro, index, io, riemann, shock_tube
+from sph_lib.course import alt_text, checks, editions, handin, plan, release, reports, widgets
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,7 +29,7 @@ PUBLIC = [
 ]
 # the modules the notebooks, the reports and the command line use, beside the top-level names
 NOTEBOOK_MODULES = [widgets, checks, editions, reports, alt_text, adaptive, cli, io, hydro]
-NOTEBOOK_MODULES += [riemann, shock_tube, release, handin]
+NOTEBOOK_MODULES += [riemann, shock_tube, release, handin, plan, gravity, index]
 PUBLIC += [
     getattr(module, name)
     for module in NOTEBOOK_MODULES

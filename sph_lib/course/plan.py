@@ -68,7 +68,25 @@ _SOLUTION = re.compile(re.escape(BEGIN) + r"\n(.*?)" + re.escape(END), flags=re.
 
 @dataclass(frozen=True)
 class LessonWork:
-    """What a lesson's student edition asks of a student, counted, and its priced time."""
+    """What a lesson's student edition asks of a student, counted, and its priced time.
+
+    Parameters
+    ----------
+    name : str
+        The notebook's file name.
+    words : int
+        Words of prose (inline mathematics one word each).
+    equations : int
+        Display equations.
+    code_cells : int
+        Code cells to run, other than solutions and checks.
+    exercises : int
+        Exercises (check cells).
+    solution_lines : int
+        Lines of code in the reference solutions, blank lines and comments not counted.
+    questions : int
+        Quiz questions.
+    """
 
     name: str
     words: int
@@ -142,7 +160,18 @@ def lesson_work(path: Path) -> LessonWork:
 
 
 def stated_minutes(path: Path) -> int | None:
-    """The time the lesson states in its first cell, or None where it states none."""
+    """The time the lesson states in its first cell, or None where it states none.
+
+    Parameters
+    ----------
+    path : Path
+        An instructor notebook.
+
+    Returns
+    -------
+    int or None
+        The minutes of ``Time: about N minutes of student work``.
+    """
     notebook = nbformat.read(Path(path), as_version=4)
     if not notebook.cells:
         return None
@@ -151,7 +180,18 @@ def stated_minutes(path: Path) -> int | None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Print the student-work table of every lesson in a folder."""
+    """Print the student-work table of every lesson in a folder.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The command line (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+    """
     parser = argparse.ArgumentParser(
         prog="python -m sph_lib.course.plan",
         description="Student work per lesson, counted from the student edition and priced.",

@@ -12,7 +12,7 @@
 
 from .boundaries import Periodic, Walls
 from .eos import Adiabatic, Isothermal
-from .integrator import Evolution, Scheme, Snapshot, SPHState, derivatives, evolve
+from .integrator import Evolution, Scheme, Snapshot, SPHState, evolve
 from .jeans import (
     CollapseRun,
     JeansRun,
@@ -62,7 +62,6 @@ __all__ = [
     "Walls",
     "clean_window",
     "courant_time_step",
-    "derivatives",
     "evolve",
     "fit_frequency",
     "fit_growth_rate",

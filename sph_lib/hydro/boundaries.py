@@ -25,7 +25,13 @@ __all__ = ["Periodic", "Walls"]
 
 @dataclass(frozen=True)
 class Walls:
-    """Reflecting walls at ``a`` and ``b`` (mirror ghosts)."""
+    """Reflecting walls at ``a`` and ``b`` (mirror ghosts).
+
+    Parameters
+    ----------
+    a, b : float, default -0.5 and 0.5
+        The walls' positions.
+    """
 
     a: float = -0.5
     b: float = 0.5
@@ -63,7 +69,13 @@ class Walls:
 
 @dataclass(frozen=True)
 class Periodic:
-    """A periodic box [a, b)."""
+    """A periodic box [a, b).
+
+    Parameters
+    ----------
+    a, b : float, default 0.0 and 1.0
+        The box's ends.
+    """
 
     a: float = 0.0
     b: float = 1.0

@@ -18,7 +18,13 @@ __all__ = ["Adiabatic", "Isothermal"]
 
 @dataclass(frozen=True)
 class Adiabatic:
-    """An ideal gas with ratio of specific heats ``gamma`` (> 1); u is evolved."""
+    """An ideal gas with ratio of specific heats ``gamma`` (> 1); u is evolved.
+
+    Parameters
+    ----------
+    gamma : float, default 1.4
+        The ratio of specific heats.
+    """
 
     gamma: float = 1.4
     evolves_u = True
@@ -38,7 +44,13 @@ class Adiabatic:
 
 @dataclass(frozen=True)
 class Isothermal:
-    """A fixed sound speed ``c_s`` (>= 0; 0 is pressureless); u is not evolved."""
+    """A fixed sound speed ``c_s`` (>= 0; 0 is pressureless); u is not evolved.
+
+    Parameters
+    ----------
+    c_s : float, default 1.0
+        The sound speed.
+    """
 
     c_s: float = 1.0
     evolves_u = False

@@ -128,7 +128,7 @@ class Snapshot:
 
 @dataclass(frozen=True)
 class SPHState:
-    """Everything :func:`derivatives` computes for one configuration (sorted particles).
+    """Everything the driver's derivatives compute for one configuration (sorted particles).
 
     Parameters
     ----------
@@ -145,6 +145,8 @@ class SPHState:
         Number of pairs (ghost pairs included).
     gravity : numpy.ndarray or None
         The gravitational part of dvdt.
+    pair_list : object, optional
+        The pairs, for the next step to reuse while they are still valid.
     """
 
     rho: np.ndarray
@@ -509,8 +511,8 @@ def evolve(
         c_s = 0 and no viscosity, whose SPH sums are skipped).
     record : dict of str to callable, optional
         Functions of a :class:`Snapshot` to record at every step (e.g. a mode amplitude); each
-        returns a number or an array of one shape. (For dust the snapshot they see has no
-        density: rho and h are nan.)
+        returns a number or an array of one shape. For dust the snapshot they see has no
+        density: rho and h are nan.
 
     Returns
     -------

@@ -171,15 +171,47 @@ class CollapseRun:
 
 
 def jeans_theory(k_over_kJ: float, *, G: float = 1.0, rho0: float = 1.0) -> float:
-    """:math:`\\sqrt{|4 \\pi G \\rho_0 - c_s^2 k^2|} = \\sqrt{4 \\pi G \\rho_0}\\,
-    \\sqrt{|1 - (k/k_J)^2|}`: the growth rate (k < k_J) or the frequency (k > k_J)."""
+    """The growth rate (k < k_J) or the frequency (k > k_J) of a Jeans mode, from linear theory.
+
+    :math:`\\sqrt{|4 \\pi G \\rho_0 - c_s^2 k^2|} = \\sqrt{4 \\pi G \\rho_0}\\,
+    \\sqrt{|1 - (k/k_J)^2|}`.
+
+    Parameters
+    ----------
+    k_over_kJ : float
+        The ratio k / k_J, > 0.
+    G : float, default 1.0
+        The gravitational constant.
+    rho0 : float, default 1.0
+        The mean density.
+
+    Returns
+    -------
+    float
+        The growth rate or the angular frequency.
+    """
     ratio = as_positive_scalar(k_over_kJ, "k_over_kJ")
     G, rho0 = as_positive_scalar(G, "G"), as_positive_scalar(rho0, "rho0")
     return math.sqrt(4.0 * math.pi * G * rho0) * math.sqrt(abs(1.0 - ratio * ratio))
 
 
 def fit_growth_rate(times: Any, amplitude: Any, window: Any) -> float:
-    """The least-squares slope of :math:`\\ln|\\delta|` against t over ``window`` = (t0, t1)."""
+    """The least-squares slope of :math:`\\ln|\\delta|` against t over ``window`` = (t0, t1).
+
+    Parameters
+    ----------
+    times : array_like
+        The times of the amplitudes.
+    amplitude : array_like
+        The mode amplitude at each time.
+    window : tuple of float
+        (t0, t1), the times to fit; it must hold at least 3 of ``times``.
+
+    Returns
+    -------
+    float
+        The growth rate.
+    """
     t, a = np.asarray(times, dtype=float), np.abs(np.asarray(amplitude, dtype=float))
     t0, t1 = as_box(window, "window")
     inside = (t >= t0) & (t <= t1) & (a > 0)
@@ -194,6 +226,18 @@ def fit_frequency(times: Any, amplitude: Any) -> tuple[float, tuple[float, float
     Crossings are found by linear interpolation between steps (accurate to third order, since
     :math:`\\ddot\\delta = -\\omega^2 \\delta` vanishes there); successive crossings are half a
     period apart, so :math:`\\omega = \\pi /` the least-squares slope of their times.
+
+    Parameters
+    ----------
+    times : array_like
+        The times of the amplitudes.
+    amplitude : array_like
+        The mode amplitude at each time; it must change sign at least twice.
+
+    Returns
+    -------
+    tuple
+        The angular frequency, and (first, last) crossing time.
     """
     t, a = np.asarray(times, dtype=float), np.asarray(amplitude, dtype=float)
     change = np.flatnonzero(np.sign(a[1:]) * np.sign(a[:-1]) < 0)
