@@ -329,6 +329,13 @@ def test_lab_runs_the_density_notebook_and_its_sliders_redraw(browser, lab):
     readouts = cell.locator(".widget-readout")
     assert readouts.all_inner_texts() == ["100", "1.20"]
     assert move_sliders(page, cell, image) == [True, True]  # n, then eta
+    # the last key press may still be on its way to the kernel: wait for the caption
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        caption = cell.locator(".widget-html").first.inner_text()
+        if readouts.all_inner_texts() == ["1000", "1.35"] and "n = 1000, η = 1.35" in caption:
+            break
+        time.sleep(0.2)
     assert readouts.all_inner_texts() == ["1000", "1.35"]
     assert "n = 1000, η = 1.35" in cell.locator(".widget-html").first.inner_text()
     assert [u for u in blocked if "127.0.0.1" not in u] == []

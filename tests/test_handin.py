@@ -31,6 +31,8 @@ from sph_lib.course.editions import BEGIN, END, stamp_notebook
 from sph_lib.course.handin import NAMED_REGEXP, main, write_handin_zip
 from sph_lib.course.release import build_release
 
+pytestmark = pytest.mark.nbgrader
+
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 LESSON = ROOT / "notebooks" / "01_particles_and_smoothing_length.ipynb"

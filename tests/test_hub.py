@@ -43,7 +43,7 @@ from sph_lib.course.editions import BEGIN, STUB, student_notebook  # noqa: E402
 REASON = classroom.unavailable()
 if REASON and os.environ.get("SPH_REQUIRE_HUB") == "1":
     raise RuntimeError(f"SPH_REQUIRE_HUB=1 but {REASON}")
-pytestmark = pytest.mark.skipif(REASON is not None, reason=REASON or "")
+pytestmark = [pytest.mark.hub, pytest.mark.skipif(REASON is not None, reason=REASON or "")]
 
 LESSONS = [
     next(ROOT.glob("notebooks/01_*.ipynb")).name,

@@ -18,6 +18,8 @@ import pytest
 
 from sph_lib.course.editions import BEGIN, STUB, student_notebook
 
+pytestmark = pytest.mark.nbgrader
+
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 LESSONS = ["01_particles_and_smoothing_length.ipynb", "06_fixing_the_edges.ipynb"]
