@@ -361,6 +361,9 @@ def configure_nbgrader(c: Any) -> None:
     from nbgrader.converters import Autograde
 
     c.ClearSolutions.code_stub = {"python": CODE_STUB}
+    # nbgrader's 30 s per cell is too short for the lessons on a busy machine (seen at a
+    # load of 14); the reports allow 300 s too
+    c.ExecutePreprocessor.timeout = 300
     c.GenerateAssignment.preprocessors = _release_preprocessors()
     c.Autograde.sanitize_preprocessors = [
         *Autograde.class_traits()["sanitize_preprocessors"].default(),
