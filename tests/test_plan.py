@@ -54,5 +54,17 @@ def test_a_missing_notebook_is_refused_by_name(tmp_path):
 
 def test_the_command_prints_a_row_per_lesson(capsys):
     assert plan.main([str(ROOT / "notebooks")]) == 0
-    rows = capsys.readouterr().out.strip().splitlines()
-    assert len(rows) == 1 + len(LESSONS)
+    table, plan_of_sessions = capsys.readouterr().out.strip().split("\n\n")
+    assert len(table.splitlines()) == 1 + len(LESSONS)
+    sessions = plan_of_sessions.splitlines()[1:]
+    taught = [name for row in sessions for name in row.split(":")[1].split()[:-2] if name != "+"]
+    assert taught == [path.name[:2] for path in LESSONS]  # every lesson, once, in order
+
+
+def test_sessions_keep_the_order_and_the_budget():
+    works = [
+        plan.LessonWork(f"{k:02d}", 0, 0, 0, 0, minutes, 0)
+        for k, minutes in enumerate([35, 40, 45, 40, 85, 20, 20], start=1)
+    ]
+    groups = plan.sessions(works, budget=80)
+    assert groups == [["01", "02"], ["03"], ["04"], ["05"], ["06", "07"]]

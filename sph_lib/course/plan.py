@@ -35,6 +35,7 @@ import nbformat
 from .editions import BEGIN, END, REPORT_ONLY
 
 __all__ = [
+    "LESSON_MINUTES",
     "MINUTES_PER_CODE_CELL",
     "MINUTES_PER_EQUATION",
     "MINUTES_PER_EXERCISE",
@@ -42,9 +43,11 @@ __all__ = [
     "MINUTES_PER_SOLUTION_LINE",
     "READING_WORDS_PER_MINUTE",
     "SESSION_MINUTES",
+    "SESSION_WORK_MINUTES",
     "LessonWork",
     "lesson_work",
     "main",
+    "sessions",
     "stated_minutes",
 ]
 
@@ -56,7 +59,11 @@ MINUTES_PER_EXERCISE = 5.0
 MINUTES_PER_SOLUTION_LINE = 1.0
 MINUTES_PER_QUESTION = 2.0
 SESSION_MINUTES = 90
-"""A class: 90 minutes, of which at most about 60 are a lesson's student work."""
+"""A class: 90 minutes."""
+LESSON_MINUTES = 60
+"""The most student work one lesson may ask for (about: the stated time is rounded to 5)."""
+SESSION_WORK_MINUTES = 80
+"""The most student work one session holds, leaving 10 minutes for the lecturer's start and end."""
 
 TIME_LINE = re.compile(r"Time: about (\d+) minutes of student work")
 _DISPLAY = re.compile(r"\$\$.*?\$\$", flags=re.S)
@@ -179,6 +186,43 @@ def stated_minutes(path: Path) -> int | None:
     return int(found.group(1)) if found else None
 
 
+def sessions(work: Sequence[LessonWork], budget: float = SESSION_WORK_MINUTES) -> list[list[str]]:
+    """Group the lessons, in order, into sessions of at most ``budget`` minutes of student work.
+
+    Each session takes the next lesson, and the one after it too while the two fit the budget;
+    a lesson longer than the budget has a session of its own.
+
+    Parameters
+    ----------
+    work : sequence of LessonWork
+        The lessons, in the order they are taught.
+    budget : float, default SESSION_WORK_MINUTES
+        Student minutes a session holds.
+
+    Returns
+    -------
+    list of list of str
+        The lessons' names, session by session.
+
+    Examples
+    --------
+    >>> a, b, c = (LessonWork(name, 0, 0, 0, 0, minutes, 0) for name, minutes in
+    ...            (("01", 30), ("02", 40), ("03", 70)))
+    >>> sessions([a, b, c])
+    [['01', '02'], ['03']]
+    """
+    groups: list[list[str]] = []
+    total = budget + 1.0
+    for lesson in work:
+        if groups and total + lesson.rounded_minutes <= budget:
+            groups[-1].append(lesson.name)
+            total += lesson.rounded_minutes
+        else:
+            groups.append([lesson.name])
+            total = lesson.rounded_minutes
+    return groups
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the student-work table of every lesson in a folder.
 
@@ -213,6 +257,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"{work.exercises:3d} {work.solution_lines:5d} {work.questions:4d} "
             f"{work.minutes:8.0f} {stated if stated is not None else '-':>7}"
         )
+    works = [lesson_work(path) for path in paths]
+    minutes = {work.name: work.rounded_minutes for work in works}
+    print(
+        f"\nSessions of {SESSION_MINUTES} minutes, at most {SESSION_WORK_MINUTES} of student work:"
+    )
+    for k, group in enumerate(sessions(works), start=1):
+        names = " + ".join(name[:2] for name in group)
+        print(f"  session {k:2d}: {names:10} {sum(minutes[n] for n in group):4d} minutes")
     return 0
 
 
