@@ -92,7 +92,7 @@ def test_a_solution_block_outside_a_stamped_cell_is_refused(tmp_path):
 
 
 def test_every_instructor_notebook_has_at_least_two_exercises_with_checks():
-    assert len(INSTRUCTOR) == 11
+    assert len(INSTRUCTOR) >= 13
     for path in INSTRUCTOR:
         cells = nbformat.read(path, as_version=4).cells
         exercises = [k for k, c in enumerate(cells) if c.cell_type == "code" and BEGIN in c.source]

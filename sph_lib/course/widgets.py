@@ -1036,7 +1036,7 @@ def shock_tube_explorer(
     def update(t: float, dissipation: str) -> str:
         run = runs[dissipation]
         snap = next(s for s in run.snapshots if s.t == t)
-        exact = exact_riemann(grid, t, run.left, run.right, run.gamma)
+        exact = exact_riemann(grid, t, run.left, run.right, gamma=run.gamma)
         for (field, attribute, _), line, points in zip(
             SHOCK_TUBE_PANELS, exact_lines, particle_lines, strict=True
         ):

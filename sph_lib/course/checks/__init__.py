@@ -27,6 +27,7 @@ from .density import check_density, check_density_field
 from .disorder import check_adaptive_h, check_bias_and_scatter, check_drho_dh
 from .edges import check_mirror_density, check_shepard
 from .engine import CheckFailed
+from .errors import check_particle_l1, check_volume_l1
 from .gradients import (
     check_convergence_order,
     check_difference_gradient,
@@ -67,6 +68,7 @@ __all__ = [
     "check_mirror_density",
     "check_neighbours",
     "check_normalisation",
+    "check_particle_l1",
     "check_positions",
     "check_pressure_function",
     "check_shepard",
@@ -77,4 +79,5 @@ __all__ = [
     "check_sph_run",
     "check_star_pressure",
     "check_time_step",
+    "check_volume_l1",
 ]
