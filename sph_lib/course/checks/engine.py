@@ -51,8 +51,9 @@ def _is_forbidden(value: Any, forbidden: tuple[str, ...]) -> bool:
         target = _library_object(spec)
         if spec.endswith(".*"):
             home = getattr(value, "__module__", None)
-            if home == target.__name__ and not isinstance(value, type(math)):
-                return True  # defined in that module (a module itself is not the shortcut)
+            inside = home == target.__name__ or str(home).startswith(target.__name__ + ".")
+            if inside and not isinstance(value, type(math)):
+                return True  # defined in that module or package (a module is not the shortcut)
         elif value is target:
             return True
     return False
