@@ -141,7 +141,7 @@ def test_star_pressure_slips():
         return max(p - f(p) / ((f(p + step) - f(p)) / step), 1e-3 * p)
 
     with pytest.raises(
-        CheckFailed, match=r"Toro's test 2; .*the velocity jump u_R - u_L is missing"
+        CheckFailed, match=r"Toro's test 2; .*the velocity jump v_R - v_L is missing"
     ):
         checks.check_star_pressure(no_velocity_jump)
     with pytest.raises(CheckFailed, match=r"returned 0.55 for Toro's test 1; .*starting guess"):
@@ -311,7 +311,7 @@ def test_time_step_slips_are_named_one_by_one(slip, message):
         ),
         (
             checks.check_star_pressure,
-            lambda left, right, gamma: riemann.star_state(left, right, gamma)[0],
+            lambda left, right, gamma: riemann.star_state(left, right, gamma=gamma).p_star,
             "riemann.star_state",
         ),
         (

@@ -162,7 +162,7 @@ def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
         ("your my_pressure_function of exercise 1",),
     )
     for k, (left, right) in enumerate(_TORO_TESTS, start=1):
-        expected = star_state(left, right, gamma=1.4)[0]
+        expected = star_state(left, right, gamma=1.4).p_star
         call = f"{my_star_pressure.__name__}(left, right, 1.4)"
         keep = ""
         if not _star_pressure(left, right, 1.4, floor=False) > 0:
@@ -186,10 +186,10 @@ def check_star_pressure(my_star_pressure: Callable[..., Any]) -> None:
         if _close(got, expected, rel_tol=1e-6):
             continue
         slips = {
-            "the velocity jump u_R - u_L is missing from f(p)": _star_pressure(
+            "the velocity jump v_R - v_L is missing from f(p)": _star_pressure(
                 left, right, 1.4, jump=0.0
             ),
-            "the velocity jump has the wrong sign: the term is u_R - u_L": _star_pressure(
+            "the velocity jump has the wrong sign: the term is v_R - v_L": _star_pressure(
                 left, right, 1.4, jump=-1.0
             ),
             "that is p after one Newton step: repeat the step until p stops changing": (

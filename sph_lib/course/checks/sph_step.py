@@ -256,12 +256,12 @@ def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
             try:
                 _compare_scaled(f"{call}, {name}", got, wanted, x, TOLERANCE)
             except CheckFailed as error:
-                hint = _TERM_HINTS[label]
+                hint = f"check {_TERM_HINTS[label]}"
                 if previous is not None:
                     flipped = 2 * getattr(previous, name) - wanted
                     if np.allclose(got, flipped, rtol=1e-6, atol=1e-6 * scale):
                         term = "conductivity" if options["alpha_u"] else "viscosity"
-                        hint = f"the {term} has the wrong sign ({_TERM_HINTS[label]})"
+                        hint = f"the {term} has the wrong sign: {_TERM_HINTS[label]}"
                 if label == "no dissipation":
                     off = ~np.isclose(got, wanted, rtol=1e-6, atol=1e-6 * scale)
                     if np.all(_near_walls(x, expected.h)[off]):
@@ -269,7 +269,7 @@ def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
                             "only the particles near a wall are off: every ghost carries its "
                             "particle's rho, h, Omega, u and P, and the opposite velocity"
                         )
-                raise CheckFailed(f"{error}: check {hint}") from None
+                raise CheckFailed(f"{error}: {hint}") from None
         if not np.isclose(dt, expected.dt, rtol=TOLERANCE):
             with np.errstate(divide="ignore"):
                 force_limit = 0.25 * float(np.min(np.sqrt(expected.h / np.abs(expected.dvdt))))
