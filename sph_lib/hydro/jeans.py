@@ -473,6 +473,8 @@ def run_cold_collapse(
     *,
     t_end: float | None = None,
     dt: float | None = None,
+    sound_speed: float = 0.0,
+    snapshots: Any = (),
     G: float = 1.0,
     rho0: float = 1.0,
     kernel: Kernel | str = "M4",
@@ -498,6 +500,16 @@ def run_cold_collapse(
         The fixed time step (default 0.005 / sqrt(4 pi G rho0); the leapfrog's error is
         ~ dt^2). Fixed, since dust feels only gravity, whose field has no length scale: the
         Courant and h-based force limits would stall at the caustic, where h tends to 0.
+        With ``sound_speed`` > 0 it is the largest step; the Courant and force limits
+        of the driver set it where they are smaller.
+    sound_speed : float, default 0
+        A little pressure: an isothermal gas with this sound speed, with artificial
+        viscosity (alpha 1, beta 2) for the shocks that bound the sheet after shell
+        crossing. Before crossing it changes the Zel'dovich motion by the pressure force,
+        small while :math:`c_s k \\ll \\sqrt{4 \\pi G \\rho_0}`; after it, pressure stops the
+        particles that pass through each other without it: a dense sheet forms.
+    snapshots : sequence of float, default ()
+        Times at which full particle states are kept (``evolution.snapshots``).
     G : float, default 1.0
         Gravitational constant.
     rho0 : float, default 1.0
@@ -523,6 +535,8 @@ def run_cold_collapse(
     G, rho0 = as_positive_scalar(G, "G"), as_positive_scalar(rho0, "rho0")
     kernel = get_kernel(kernel)
     eta = as_positive_scalar(eta, "eta")
+    sound_speed = as_bounded_scalar(sound_speed, "sound_speed", 0.0, 1e100)
+    snapshots = [as_bounded_scalar(s, "snapshots", 0.0, 1e100) for s in snapshots]
     omega0 = math.sqrt(4.0 * math.pi * G * rho0)
     t_cross = math.log(1.0 / amplitude) / omega0
     t_end = 1.05 * t_cross if t_end is None else as_positive_scalar(t_end, "t_end")
@@ -535,13 +549,14 @@ def run_cold_collapse(
     scheme = Scheme(
         kernel=kernel,
         eta=eta,
-        eos=Isothermal(0.0),
-        alpha=0.0,
-        beta=0.0,
+        eos=Isothermal(sound_speed),
+        alpha=1.0 if sound_speed > 0 else 0.0,
+        beta=2.0 if sound_speed > 0 else 0.0,
         alpha_u=0.0,
         G=G,
         boundary=Periodic(*box),
     )
+    pressure = sound_speed > 0
 
     def unwrapped(snap) -> np.ndarray:
         out = np.empty(n)
@@ -557,8 +572,10 @@ def run_cold_collapse(
         np.full(n, eta * m / rho0),
         scheme,
         t_end,
-        fixed_dt=dt,
-        max_steps=math.ceil(t_end / dt) + 10,
+        snapshots=snapshots,
+        fixed_dt=None if pressure else dt,
+        dt_max=dt,
+        max_steps=100 * math.ceil(t_end / dt) if pressure else math.ceil(t_end / dt) + 10,
         record={"x": unwrapped},
         name="run_cold_collapse",
     )
@@ -585,5 +602,14 @@ def run_cold_collapse(
         energy_error=_energy_error(evolution),
         momentum_error=_momentum_error(evolution),
         evolution=evolution,
-        settings=dict(n=n, amplitude=amplitude, G=G, rho0=rho0, dt=dt, kernel=kernel.name, eta=eta),
+        settings=dict(
+            n=n,
+            amplitude=amplitude,
+            G=G,
+            rho0=rho0,
+            dt=dt,
+            sound_speed=sound_speed,
+            kernel=kernel.name,
+            eta=eta,
+        ),
     )

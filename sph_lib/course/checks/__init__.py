@@ -32,6 +32,7 @@ from .gradients import (
     check_difference_gradient,
     check_gradient_order,
 )
+from .jeans import check_gravity_step, check_growth_fit, check_sheet_gravity
 from .interpolation import check_interpolant, check_shepard_interpolant
 from .kernel import check_kernel, check_normalisation
 from .kernels import check_kernel_shape, check_matched_eta
@@ -59,6 +60,8 @@ __all__ = [
     "check_drho_dh",
     "check_edge_deficit",
     "check_gradient_order",
+    "check_gravity_step",
+    "check_growth_fit",
     "check_interpolant",
     "check_kernel",
     "check_kernel_shape",
@@ -71,6 +74,7 @@ __all__ = [
     "check_pressure_function",
     "check_shepard",
     "check_shepard_interpolant",
+    "check_sheet_gravity",
     "check_smoothing_length",
     "check_sph_density",
     "check_sph_derivatives",
