@@ -30,7 +30,7 @@ cold collapse (Zel'dovich's solution, exact until the first shell crossing).
    a collapse needs;
 5. to write the sheet gravity, the growth-rate fit and a leapfrog step with gravity yourself.
 
-Time: about NN minutes of student work.
+Time: about 60 minutes of student work.
 """)
 
 md(r"""
@@ -179,8 +179,8 @@ md(r"""
 *Figure: $|\delta_k|$ on a log scale against $t$, $k/k_J = 0.5$, 64 particles per wavelength: the
 SPH points lie on the straight line of the theory; the shaded band is the fit window.*
 
-The mode grows by $e^4$ and the fitted rate is within 0.2 % of the theory (printed), a little
-slow. Momentum is conserved to round-off, energy to a few parts in $10^4$ (printed).
+The mode grows by $e^4$ and the fitted rate is 0.2 % below the theory (printed). Momentum is
+conserved to round-off, energy to $9 \times 10^{-4}$ of the peak kinetic energy (printed).
 
 ### Step 3: growth and oscillation over $k/k_J$, and SPH's effective sound speed
 
@@ -190,7 +190,7 @@ measured rate, $c_{\rm eff}$ from (5), and $a = (c_{\rm eff}/c_s - 1)/(kh)^2$.
 """)
 
 code(r"""
-ratios = (0.3, 0.5, 0.7, 0.9, 1.5, 2.0, 3.0)
+ratios = (0.3, 0.6, 0.9, 1.5, 2.0)
 resolutions = (32, 64, 128)
 runs = {}
 for ratio in ratios:
@@ -241,7 +241,9 @@ as lines, SPH at three resolutions as markers on them. The rate falls to zero at
 On the scale of the figure SPH follows the theory everywhere. The table shows the difference:
 the error grows near $k_J$, where $\gamma$ is small and a small change of the sound speed
 changes it much. Expressed as a sound speed the error is nearly the same for every $k/k_J$ and
-falls as $(kh)^2$: the column $a$ is about 0.4 at every resolution (table). SPH's wave is an
+falls as $(kh)^2$: the column $a$ is about 0.4 at every resolution (table). The exception is
+$k/k_J = 0.3$, where $\gamma$ hardly depends on $c_s$, so turning its small error into a sound
+speed magnifies the other errors (the fit's). SPH's wave is an
 ordinary sound wave with a sound speed too high by about $0.4(kh)^2$: the kernel smooths the
 pressure gradient, and the error is second order, as for the gradients of lesson 10.
 
@@ -274,8 +276,8 @@ for ratio in (0.9, 2.0):
 
 md(r"""
 Viscosity slows the unstable mode further: at $k/k_J = 0.9$ the error roughly doubles (table).
-It damps the sound wave: the stable mode loses a few per cent of its amplitude per period with
-it, almost nothing without it (table). The viscosity of lesson 11 acts wherever particles
+It leaves the frequency of the stable mode as it was but damps it: 18 % of the amplitude per
+period at 32 per wavelength, 10 % at 64, nothing without viscosity (table). The viscosity of lesson 11 acts wherever particles
 approach, and in a wave half of them always do. It is meant for shocks. Codes therefore switch
 it off where there is no shock: Morris & Monaghan (1997) let each particle's $\alpha$ decay
 and rise only where $\nabla\cdot v < 0$; Cullen & Dehnen (2010) raise it only where the
@@ -322,9 +324,9 @@ md(r"""
 the dotted line is 1 %.*
 
 The error depends on $N_J$ and on how close the mode is to $k_J$ (table). Near $k_J$ the
-growth is a small difference of two large terms, so the same sound-speed error costs more.
-Resolving the Jeans length with a few dozen particles keeps every unstable mode's rate within a
-few per cent here; a real code must keep $N_J$ above such a bound *as the collapse proceeds*,
+growth is a small difference of two large terms, so the same sound-speed error costs more: at
+$k/k_J = 0.9$, 29 particles per Jeans length leave a 10 % error and 115 are needed for 0.6 %
+(table). A resolution criterion is therefore a bound on $N_J$ for the modes that matter; a real code must keep $N_J$ above such a bound *as the collapse proceeds*,
 since $\lambda_J \propto \rho^{-1/2}$ shrinks as the gas gets denser.
 
 ### Step 6: the cold collapse, and pressure after shell crossing
@@ -338,7 +340,8 @@ cold = run_cold_collapse(256, 0.01)
 print(f"shell crossing: measured t = {cold.crossing_time:.5f}, predicted ln(1/A)/sqrt(4 pi G rho0)"
       f" = {cold.crossing_time_theory:.5f}")
 print(f"largest |x - x_Zel'dovich| up to 0.99 t_c: {cold.error_in_spacings():.1e} spacings")
-warm = run_cold_collapse(64, 0.01, t_end=2.0, sound_speed=0.2, snapshots=(1.0, 1.3, 1.6, 2.0))
+warm = run_cold_collapse(64, 0.01, t_end=2.0, dt=0.02, sound_speed=0.2,
+                         snapshots=(1.0, 1.3, 1.6, 2.0))
 kj_warm = 0.2 * 2 * np.pi / OMEGA0
 print(f"with pressure c_s = 0.2 (k/k_J = {kj_warm:.3f}), 64 particles: {warm.times.size - 1} steps")
 print(f"{'t':>5} {'max rho':>8} {'particles with rho > 3':>23}")
@@ -379,7 +382,7 @@ crossing, SPH markers on the Zel'dovich lines; right, with pressure ($c_s = 0.2$
 the density on a log scale at four times: the collapse stops in a narrow dense sheet.*
 
 Without pressure, SPH follows (8) to a tiny fraction of a spacing and crosses at the predicted
-time to the fourth digit (printed): the gravity of sheets is exact, and only the leapfrog's
+time to five digits (printed): the gravity of sheets is exact, and only the leapfrog's
 $\Delta t^2$ error is left. After the crossing there is nothing to stop the sheets: they pass
 through each other and the 1D "dust" mixes in phase space.
 
@@ -562,7 +565,7 @@ md(r"""
    gas be without it?* A uniform gas has $\phi'' = 4\pi G\rho_0$, whose solution
    $\phi = 2\pi G\rho_0 x^2$ is not periodic: no periodic potential exists. With the isolated
    formula (1) a uniform lattice has $g$ growing linearly from the centre; the box form (4)
-   gives zero (Step 1's library example), as symmetry demands.
+   gives zero on an even lattice, as symmetry demands.
 2. *From the table of Step 3: at 32 particles per wavelength, which mode has the larger
    error, $k/k_J = 0.9$ or 2, and why, if the sound-speed error $a(kh)^2$ is the same?* The
    mode at 0.9: $\gamma^2 = \omega_0^2(1 - (k/k_J)^2)$ is a small difference near $k_J$, so a
