@@ -317,7 +317,7 @@ ax.set(xlabel=r"particles per Jeans length $N_J$ (h = 1.2 spacings)",
        title="Growth-rate error against the particles per Jeans length")
 ax.legend()
 plt.show()
-""", caption="Log-log plot of the growth-rate error against the number of particles per Jeans length for four unstable k/k_J: the error falls with N_J; the mode near k_J (0.9) needs the most.")
+""", caption="Log-log plot of the growth-rate error against the number of particles per Jeans length for three unstable k/k_J (0.3, 0.6, 0.9): the error falls with N_J; the mode near k_J (0.9) needs the most.")
 
 md(r"""
 *Figure: |growth-rate error| against particles per Jeans length, log-log, for the unstable modes;

@@ -115,3 +115,18 @@ def test_options_are_keyword_only():
         run_cold_collapse(256, 0.01, 2.0)
     with pytest.raises(TypeError):
         zeldovich_positions([0.5], 0.0, 0.01, (0.0, 1.0))
+
+
+def test_collapse_with_a_little_pressure_ends_in_a_dense_sheet():
+    run = run_cold_collapse(32, 0.01, t_end=2.0, dt=0.02, sound_speed=0.2, snapshots=(2.0,))
+    sheet = run.evolution.snapshots[-1]
+    # pressure keeps the particles from passing: no shell crossing, a sheet tens of times
+    # denser than the mean near the isothermal sheet's central density Sigma / (2 H) = 39
+    assert run.crossing_time is None
+    assert 10 < sheet.rho.max() < 80
+    assert run.settings["sound_speed"] == 0.2
+
+
+def test_collapse_refuses_a_negative_sound_speed():
+    with pytest.raises(ValueError, match="sound_speed"):
+        run_cold_collapse(32, sound_speed=-0.1)
