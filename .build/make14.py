@@ -470,11 +470,12 @@ md(r"""
 chosen time; the dense sheet forms at $x = 0$ after $t \approx 1.3$.*
 """)
 
-md(r"""**Without Python.** The collapse over time:""", tags=["report-only"])
+md(r"""**Without Python.** The collapse over time:""", tags=["report-only"], jupyter={"source_hidden": True})
 code(r"""
 # nbval-ignore-output (cell tag): the player's HTML gets a new random element id on every run
 widgets.precomputed_sweep(collapse_explorer, "t", times_shown)
-""", tags=["nbval-ignore-output", "report-only"])
+""", tags=["nbval-ignore-output", "report-only"],
+     jupyter={"source_hidden": True, "outputs_hidden": True})
 md(r"""
 *Figure (player): the density with pressure at t = 1, 1.3, 1.6 and 2: a smooth wave, then the
 collapse, then the dense sheet at x = 0.*
