@@ -32,8 +32,8 @@ from .gradients import (
     check_difference_gradient,
     check_gradient_order,
 )
-from .jeans import check_gravity_step, check_growth_fit, check_sheet_gravity
 from .interpolation import check_interpolant, check_shepard_interpolant
+from .jeans import check_gravity_step, check_growth_fit, check_sheet_gravity
 from .kernel import check_kernel, check_normalisation
 from .kernels import check_kernel_shape, check_matched_eta
 from .neighbours import check_lattice_count, check_neighbours
@@ -72,9 +72,9 @@ __all__ = [
     "check_normalisation",
     "check_positions",
     "check_pressure_function",
+    "check_sheet_gravity",
     "check_shepard",
     "check_shepard_interpolant",
-    "check_sheet_gravity",
     "check_smoothing_length",
     "check_sph_density",
     "check_sph_derivatives",

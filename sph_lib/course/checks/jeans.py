@@ -88,9 +88,8 @@ def check_sheet_gravity(my_sheet_gravity: Callable[[Any, Any, float, float], Any
         slips = {
             "m_i itself is left out of M(<x_i): count half of the sheet's own mass (the sheet "
             "pulls as much to its left as to its right)": _box_gravity(x, m, G, L, 0.0),
-            "all of m_i is counted in M(<x_i): count only half of the sheet's own mass": _box_gravity(
-                x, m, G, L, 1.0
-            ),
+            "all of m_i is counted in M(<x_i): count only half of the sheet's own "
+            "mass": _box_gravity(x, m, G, L, 1.0),
             "that is the isolated sheets' 2 pi G (M_right - M_left): in the box the mean "
             "density is subtracted (the term rho0 (x_i - x_cm))": isolated,
             "x_cm is left out: the term is rho0 (x_i - x_cm), with x_cm the centre of mass": -4.0
