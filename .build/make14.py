@@ -184,8 +184,8 @@ conserved to round-off, energy to $9 \times 10^{-4}$ of the peak kinetic energy 
 
 ### Step 3: growth and oscillation over $k/k_J$, and SPH's effective sound speed
 
-The same run for unstable and stable modes, at 32, 64 and 128 particles per wavelength
-($h$ = 1.2 spacings; $kh = 2\pi \cdot 1.2/n$). For each, the sound speed that would give the
+The same run for unstable and stable modes at 64 particles per wavelength, and for
+$k/k_J$ = 0.9 and 2 also at 32 and 128 ($h$ = 1.2 spacings; $kh = 2\pi \cdot 1.2/n$). For each, the sound speed that would give the
 measured rate, $c_{\rm eff}$ from (5), and $a = (c_{\rm eff}/c_s - 1)/(kh)^2$.
 """)
 
