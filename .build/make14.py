@@ -444,9 +444,9 @@ resolutions other than 64 were run only at $k/k_J$ = 0.9 and 2; elsewhere the ex
 code(r"""
 collapse_fig = Figure(figsize=(8, 4.2), layout="constrained")
 cax = collapse_fig.subplots()
-(collapse_points,) = cax.plot([], [], color=sph.OKABE_ITO[5], marker="o", ms=3, ls="none",
+(collapse_points,) = cax.plot([], [], color=sph.OKABE_ITO[1], marker="o", ms=3, ls="none",
                               label="SPH particles, c_s = 0.2")
-cax.set(xlim=(-0.5, 0.5), ylim=(0.3, 80), yscale="log", xlabel="position x (centred on the sheet)",
+cax.set(xlim=(-0.5, 0.5), ylim=(0.05, 80), yscale="log", xlabel="position x (centred on the sheet)",
         ylabel=r"density $\rho$", title="Collapse with pressure: a dense sheet forms")
 cax.legend(loc="upper right")
 times_shown = [s.t for s in warm.evolution.snapshots]
