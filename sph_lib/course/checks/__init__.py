@@ -34,6 +34,7 @@ from .gradients import (
     check_gradient_order,
 )
 from .interpolation import check_interpolant, check_shepard_interpolant
+from .jeans import check_gravity_step, check_growth_fit, check_sheet_gravity
 from .kernel import check_kernel, check_normalisation
 from .kernels import check_kernel_shape, check_matched_eta
 from .neighbours import check_lattice_count, check_neighbours
@@ -60,6 +61,8 @@ __all__ = [
     "check_drho_dh",
     "check_edge_deficit",
     "check_gradient_order",
+    "check_gravity_step",
+    "check_growth_fit",
     "check_interpolant",
     "check_kernel",
     "check_kernel_shape",
@@ -71,6 +74,7 @@ __all__ = [
     "check_particle_l1",
     "check_positions",
     "check_pressure_function",
+    "check_sheet_gravity",
     "check_shepard",
     "check_shepard_interpolant",
     "check_smoothing_length",
