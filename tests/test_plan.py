@@ -68,3 +68,32 @@ def test_sessions_keep_the_order_and_the_budget():
     ]
     groups = plan.sessions(works, budget=80)
     assert groups == [["01", "02"], ["03"], ["04"], ["05"], ["06", "07"]]
+
+
+# Lessons that ask for more than about an hour, and why they were not split (yet). Each has a
+# session of its own in the plan (notebooks/README.md); any other lesson over the limit fails.
+LONG = {
+    "07_disorder_and_noise.ipynb": "three exercises that build: bias and scatter, d rho/dh and "
+    "the whole Newton-Raphson loop (25 solution lines)",
+    "13_your_own_sph_code.ipynb": "the capstone: the student's density, rates and "
+    "kick-drift-kick (55 solution lines), a session of its own",
+}
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=lambda path: path.name[:2])
+def test_every_lesson_states_its_measured_time_and_fits_a_session(path):
+    work = plan.lesson_work(path)
+    assert plan.stated_minutes(path) == work.rounded_minutes, (
+        f"{path.name} states {plan.stated_minutes(path)} minutes; the plan counts "
+        f"{work.minutes:.1f} (python -m sph_lib.course.plan)"
+    )
+    if path.name not in LONG:
+        assert work.rounded_minutes <= plan.LESSON_MINUTES + 5  # "about" 60
+    assert work.rounded_minutes <= plan.SESSION_MINUTES
+
+
+def test_the_plan_groups_every_lesson_into_sessions_within_the_budget():
+    works = [plan.lesson_work(path) for path in LESSONS]
+    minutes = {work.name: work.rounded_minutes for work in works}
+    for group in plan.sessions(works):
+        assert len(group) == 1 or sum(minutes[name] for name in group) <= plan.SESSION_WORK_MINUTES
