@@ -61,6 +61,10 @@ def test_sheet_gravity_slips_are_named():
     _fails(checks.check_sheet_gravity, no_half, "m_i itself is left out")
     _fails(checks.check_sheet_gravity, isolated, "mean\ndensity".replace("\n", " "))
     _fails(checks.check_sheet_gravity, no_centre, "x_cm is left out")
+    # G ignored (the G = 1 answer): named as such, not as a factor of 2 (one case has G = 0.5)
+    _fails(
+        checks.check_sheet_gravity, lambda x, m, G, L: sheet_gravity(x, m, 1.0, L), "G is not used"
+    )
     _fails(checks.check_sheet_gravity, lambda x, m, G, L: -sheet_gravity(x, m, G, L), "sign")
     _fails(
         checks.check_sheet_gravity,

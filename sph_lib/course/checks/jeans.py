@@ -86,6 +86,8 @@ def check_sheet_gravity(my_sheet_gravity: Callable[[Any, Any, float, float], Any
         isolated = self_gravity(x, m=m, G=G)
         total = float(np.sum(m))
         slips = {
+            f"G is not used: that is the answer for G = 1 (this case has G = {G:.6g})": expected
+            / G,
             "m_i itself is left out of M(<x_i): count half of the sheet's own mass (the sheet "
             "pulls as much to its left as to its right)": _box_gravity(x, m, G, L, 0.0),
             "all of m_i is counted in M(<x_i): count only half of the sheet's own "
@@ -229,8 +231,8 @@ def _kick_drift_kick(
 def check_gravity_step(my_step: Callable[..., Any]) -> None:
     """Check ``my_step(x, v, m, G, L, dt)``: one kick-drift-kick step of sheets under gravity.
 
-    Equation (14.10): kick with g(x) for dt/2, drift for dt (positions wrapped into [0, L)),
-    kick with the new g for dt/2; returns (x, v). Compared with the same step built on
+    Equation (9) of lesson 14: kick with g(x) for dt/2, drift for dt (positions wrapped into
+    [0, L)), kick with the new g for dt/2; returns (x, v). Compared with the same step built on
     ``self_gravity`` (allowed here, as is the student's own ``my_sheet_gravity``) to 1e-10
     of the largest value, on four sets of moving sheets. Notebook 14, exercise 3.
 
