@@ -53,6 +53,13 @@ __all__ = [
     "zeldovich_positions",
 ]
 
+COLLAPSE_MAX_STEPS = 1e6
+"""The most (largest) steps :func:`run_cold_collapse` takes: 200 times its default run."""
+COLLAPSE_MAX_PARTICLES = 10**6
+"""The most particles :func:`run_cold_collapse` takes (their positions are kept every step)."""
+"""The most particles :func:`run_cold_collapse` takes (its positions are kept at every step)."""
+"""The most (largest) steps :func:`run_cold_collapse` takes: 200 times its default run."""
+
 JEANS_BOX = (0.0, 1.0)
 """The box of :func:`run_jeans`: one wavelength, k = 2 pi."""
 
@@ -371,7 +378,8 @@ def run_jeans(
     n_per_wavelength : int, default 128
         Particles in the box.
     amplitude : float, default 1e-4
-        The initial density contrast A (linear: keep A e^{e_folds} well below 1).
+        The initial density contrast A, in [1e-12, 0.1] (linear: keep A e^{e_folds} well
+        below 1).
     viscosity : bool, default False
         Artificial viscosity (alpha 1, beta 2) on or off.
     G : float, default 1.0
@@ -416,13 +424,19 @@ def run_jeans(
             f"k_over_kJ must differ from 1 by at least 1e-3 (a marginal mode neither grows nor "
             f"oscillates), got {k_over_kJ!r}"
         )
-    n = as_count(n_per_wavelength, "n_per_wavelength", minimum=8)
-    amplitude = as_bounded_scalar(amplitude, "amplitude", 0.0, 0.1, open_low=True)
+    n = as_count(n_per_wavelength, "n_per_wavelength", minimum=8, maximum=COLLAPSE_MAX_PARTICLES)
+    amplitude = as_bounded_scalar(amplitude, "amplitude", 1e-12, 0.1)
     if not isinstance(viscosity, bool):
         raise ValueError(f"viscosity must be True or False, got {viscosity!r}")
     G, rho0 = as_positive_scalar(G, "G"), as_positive_scalar(rho0, "rho0")
     kernel = get_kernel(kernel)
-    eta = as_positive_scalar(eta, "eta")
+    # below about eta = 0.8 the density sum breaks down
+    eta = as_bounded_scalar(eta, "eta", 0.8, 1e100)
+    if kernel.support * eta > 0.5 * n:
+        raise ValueError(
+            f"eta = {eta!r} with n_per_wavelength = {n}: the kernel's reach "
+            f"{kernel.support * eta:g} spacings exceeds half the box"
+        )
     courant = as_bounded_scalar(courant, "courant", 0.0, 0.6, open_low=True)
     e_folds = as_bounded_scalar(e_folds, "e_folds", 1.5, 20.0)
     periods = as_bounded_scalar(periods, "periods", 1.0, 100.0)
@@ -537,7 +551,7 @@ def run_cold_collapse(
     n : int, default 256
         Particles.
     amplitude : float, default 0.01
-        The initial density contrast A, in (0, 0.5].
+        The initial density contrast A, in [1e-12, 0.5].
     t_end : float, optional
         End time (default 1.05 times the crossing time, so the first crossing is seen).
     dt : float, optional
@@ -547,11 +561,11 @@ def run_cold_collapse(
         With ``sound_speed`` > 0 it is the largest step; the Courant and force limits
         of the driver set it where they are smaller.
     sound_speed : float, default 0
-        A little pressure: an isothermal gas with this sound speed, with artificial
-        viscosity (alpha 1, beta 2) for the shocks that bound the sheet after shell
-        crossing. Before crossing it changes the Zel'dovich motion by the pressure force,
-        small while :math:`c_s k \\ll \\sqrt{4 \\pi G \\rho_0}`; after it, pressure stops the
-        particles that pass through each other without it: a dense sheet forms.
+        0 (dust), or in [1e-6, 1]: a little pressure: an isothermal gas with this sound
+        speed, with artificial viscosity (alpha 1, beta 2) for the shocks that bound the
+        sheet after shell crossing. Before crossing it changes the Zel'dovich motion by the
+        pressure force, small while :math:`c_s k \\ll \\sqrt{4 \\pi G \\rho_0}`; after it,
+        pressure stops the particles that pass through each other without it: a dense sheet forms.
     snapshots : sequence of float, default ()
         Times at which full particle states are kept (``evolution.snapshots``).
     G : float, default 1.0
@@ -574,17 +588,40 @@ def run_cold_collapse(
     >>> run.error_in_spacings() < 1e-3
     True
     """
-    n = as_count(n, "n", minimum=16)
-    amplitude = as_bounded_scalar(amplitude, "amplitude", 0.0, 0.5, open_low=True)
+    n = as_count(n, "n", minimum=16, maximum=COLLAPSE_MAX_PARTICLES)
+    # below 1e-12 the displacement (A / k) sin kq is lost in the positions' round-off
+    amplitude = as_bounded_scalar(amplitude, "amplitude", 1e-12, 0.5)
     G, rho0 = as_positive_scalar(G, "G"), as_positive_scalar(rho0, "rho0")
     kernel = get_kernel(kernel)
-    eta = as_positive_scalar(eta, "eta")
-    sound_speed = as_bounded_scalar(sound_speed, "sound_speed", 0.0, 1e100)
-    snapshots = [as_bounded_scalar(s, "snapshots", 0.0, 1e100) for s in snapshots]
+    # below about eta = 0.8 the density sum breaks down
+    eta = as_bounded_scalar(eta, "eta", 0.8, 1e100)
+    sound_speed = as_bounded_scalar(sound_speed, "sound_speed", 0.0, 1.0)
+    if 0.0 < sound_speed < 1e-6:
+        raise ValueError(f"sound_speed must be 0 (dust) or in [1e-6, 1], got {sound_speed!r}")
+    try:
+        snapshots = list(snapshots)
+    except TypeError:
+        raise ValueError(f"snapshots must be a sequence of times, got {snapshots!r}") from None
     omega0 = math.sqrt(4.0 * math.pi * G * rho0)
     t_cross = math.log(1.0 / amplitude) / omega0
     t_end = 1.05 * t_cross if t_end is None else as_positive_scalar(t_end, "t_end")
     dt = 0.005 / omega0 if dt is None else as_positive_scalar(dt, "dt")
+    if t_end > 10.0 * t_cross:
+        raise ValueError(
+            f"t_end = {t_end!r} is more than 10 shell-crossing times (t_c = {t_cross:.6g}, set "
+            f"by amplitude = {amplitude!r}, G = {G!r} and rho0 = {rho0!r})"
+        )
+    if kernel.support * eta > 0.5 * n:
+        raise ValueError(
+            f"eta = {eta!r} with n = {n}: the kernel's reach {kernel.support * eta:g} spacings "
+            f"exceeds half the box"
+        )
+    if t_end / dt > COLLAPSE_MAX_STEPS:
+        raise ValueError(
+            f"t_end = {t_end!r} and dt = {dt!r} make {t_end / dt:.3g} steps, more than "
+            f"{COLLAPSE_MAX_STEPS:g}: shorten t_end or lengthen dt"
+        )
+    snapshots = [as_bounded_scalar(s, "snapshots", 0.0, t_end) for s in snapshots]
     box = JEANS_BOX
     length = box[1] - box[0]
     q = _lattice(n, box)
