@@ -84,6 +84,11 @@ def check_particle_l1(my_particle_l1: Callable[..., Any]) -> None:
     to 1e-9 relative, on the Sod tube at t = 0.2 and on a made-up field. ``l1_errors`` is
     refused.
 
+    Parameters
+    ----------
+    my_particle_l1 : callable
+        The student's function.
+
     Raises
     ------
     CheckFailed
@@ -104,6 +109,11 @@ def check_volume_l1(my_volume_l1: Callable[..., Any]) -> None:
 
     The mean of ``|values - exact_values|`` weighted by ``m / rho`` over ``|x| < 0.4``; one
     float, to 1e-9 relative. ``l1_errors`` is refused.
+
+    Parameters
+    ----------
+    my_volume_l1 : callable
+        The student's function.
 
     Raises
     ------

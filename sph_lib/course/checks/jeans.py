@@ -46,6 +46,11 @@ def check_sheet_gravity(my_sheet_gravity: Callable[[Any, Any, float, float], Any
     ``self_gravity(x, m=m, G=G, box=(0, L))`` to 1e-9 relative (of the largest pull) on six
     sets of unequal sheets in random order. Notebook 14, exercise 1.
 
+    Parameters
+    ----------
+    my_sheet_gravity : callable
+        The student's function.
+
     Raises
     ------
     CheckFailed
@@ -143,6 +148,11 @@ def check_growth_fit(my_growth_rate: Callable[[Any, Any, float, Any], Any]) -> N
     library's fit to 1e-9 relative on four runs of a growing plus a decaying mode (so that
     a fit over the wrong window is off). Notebook 14, exercise 2.
 
+    Parameters
+    ----------
+    my_growth_rate : callable
+        The student's function.
+
     Raises
     ------
     CheckFailed
@@ -235,6 +245,11 @@ def check_gravity_step(my_step: Callable[..., Any]) -> None:
     [0, L)), kick with the new g for dt/2; returns (x, v). Compared with the same step built on
     ``self_gravity`` (allowed here, as is the student's own ``my_sheet_gravity``) to 1e-10
     of the largest value, on four sets of moving sheets. Notebook 14, exercise 3.
+
+    Parameters
+    ----------
+    my_step : callable
+        The student's function.
 
     Raises
     ------
