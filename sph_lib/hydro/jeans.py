@@ -391,13 +391,15 @@ def run_jeans(
     eta : float, default 1.2
         The parameter of h = eta m / rho.
     courant : float, default 0.3
-        Courant factor.
+        Courant factor, in [0.01, 0.6].
     e_folds : float, default 4
-        An unstable run lasts e_folds / gamma; the growth rate is fitted from 1 / gamma on
+        In [1.5, 10]. An unstable run lasts e_folds / gamma; the growth rate is fitted from
+        1 / gamma on
         (at least 20 steps: the time step is capped at a twentieth of the fit window, and at
         a twentieth of a period for a stable mode).
     periods : float, default 2
-        A stable run lasts this many periods; the frequency is fitted from all zero crossings
+        In [1, 10]. A stable run lasts this many periods; the frequency is fitted from all
+        zero crossings
         (two per period).
 
     Returns
@@ -437,9 +439,9 @@ def run_jeans(
             f"eta = {eta!r} with n_per_wavelength = {n}: the kernel's reach "
             f"{kernel.support * eta:g} spacings exceeds half the box"
         )
-    courant = as_bounded_scalar(courant, "courant", 0.0, 0.6, open_low=True)
-    e_folds = as_bounded_scalar(e_folds, "e_folds", 1.5, 20.0)
-    periods = as_bounded_scalar(periods, "periods", 1.0, 100.0)
+    courant = as_bounded_scalar(courant, "courant", 0.01, 0.6)
+    e_folds = as_bounded_scalar(e_folds, "e_folds", 1.5, 10.0)
+    periods = as_bounded_scalar(periods, "periods", 1.0, 10.0)
 
     box = JEANS_BOX
     k = 2.0 * math.pi / (box[1] - box[0])
