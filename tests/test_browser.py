@@ -141,7 +141,12 @@ def test_report_renders_offline(browser, reports, lesson, axe):
     page, blocked, errors = new_page(browser)
     page.goto(report.as_uri())
     page.wait_for_load_state("load")
-    has_widgets = "widgets" in notebook.metadata
+    # a lesson that shows a widget (a kernel may hold widget state it never displayed)
+    has_widgets = any(
+        "application/vnd.jupyter.widget-view+json" in output.get("data", {})
+        for cell in notebook.cells
+        for output in cell.get("outputs", [])
+    )
     if has_widgets:
         page.wait_for_selector(".widget-slider", timeout=30_000)
     page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise")

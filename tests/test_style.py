@@ -139,3 +139,17 @@ def test_physics_imports_nothing_of_the_course():
         if any(course_import.match(line) for line in path.read_text().splitlines())
     ]
     assert offenders == [], f"physics modules importing the course machinery: {offenders}"
+
+
+def test_the_install_carries_every_subpackage():
+    """An installed copy (the hub's) has each package of sph_lib: pyproject's find rule sees all."""
+    import tomllib
+
+    import setuptools
+
+    rule = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    found = set(setuptools.find_packages(where=ROOT, **rule["packages"]["find"]))
+    on_disk = {
+        ".".join(init.parent.relative_to(ROOT).parts) for init in (ROOT / "sph_lib").rglob("__init__.py")
+    }
+    assert on_disk and on_disk <= found, sorted(on_disk - found)

@@ -21,10 +21,14 @@ import textwrap
 import time
 from collections.abc import Callable, Mapping, Sequence
 from html import escape
+from pathlib import Path
+from tempfile import TemporaryDirectory
 from typing import Any
 
 import ipywidgets as widgets
+import matplotlib as mpl
 import numpy as np
+from matplotlib.animation import HTMLWriter
 from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -847,8 +851,6 @@ def precomputed_sweep(
         If ``name`` or a key of ``also`` is not one of the explorer's controls, ``values`` is
         empty, or a sequence of ``also`` does not hold one value per frame.
     """
-    from matplotlib.animation import FuncAnimation
-
     if name not in explorer.controls:
         raise ValueError(f"name must be one of {sorted(explorer.controls)}, got {name!r}")
     values = list(values)
@@ -892,37 +894,35 @@ def precomputed_sweep(
     for artist in explorer._dynamic:
         artist.set_animated(False)  # full frames: every artist drawn by savefig
 
-    finished = []  # the animation would draw a frame again at the explorer's next full draw
-
-    def frame(k: int) -> list[Artist]:
-        if finished:
-            return []
+    def frame(k: int) -> None:
         current, text = frames[k]
         explorer._update(**current)
         for (low, high), ax in zip(ranges, figure.axes, strict=True):
             ax.set_ylim(low, high)  # one y-range for all frames
         title.set_text(text + "\n" * (lines - 1 - text.count("\n")))
-        return [title]
 
+    original_dpi = figure.dpi
     try:
-        animation = FuncAnimation(
-            figure, frame, frames=len(values), interval=interval_ms, blit=False, repeat=False
-        )
-        original_dpi = figure.dpi
-        figure.set_dpi(dpi)
         shown = ", ".join(_shown(v) for v in values)
         for key, column in linked.items():
             shown += f" (with {key} = {', '.join(_shown(v) for v in column)})"
         summary = f"{explorer.title}: precomputed sweep of {name} over {shown}"
         caption = f"{summary}, one frame each."
+        figure.set_dpi(dpi)
         described = f"{caption} {describe_figure(figure)}"
-        try:
-            html = animation.to_jshtml(default_mode="once")
-            player = _offline_player(html, name, described, caption)
-        finally:
-            figure.set_dpi(original_dpi)
+        # matplotlib's own player (what FuncAnimation.to_jshtml writes), fed one savefig per
+        # frame: the animation would draw every frame twice more before saving it
+        with TemporaryDirectory() as folder, mpl.rc_context({"savefig.bbox": None}):
+            path = Path(folder, "player.html")
+            writer = HTMLWriter(fps=1000 / interval_ms, embed_frames=True, default_mode="once")
+            with writer.saving(figure, str(path), dpi):
+                for k in range(len(values)):
+                    frame(k)
+                    writer.grab_frame()
+            html = path.read_text()
+        player = _offline_player(html, name, described, caption)
     finally:
-        finished.append(True)
+        figure.set_dpi(original_dpi)
         title.remove()
         for ax, position in zip(figure.axes, positions, strict=True):
             ax.set_position(position)  # the explorer's own layout back

@@ -268,6 +268,35 @@ def _displacement(q: np.ndarray, amplitude: float, box: tuple[float, float]) -> 
     return -(amplitude / k) * np.sin(k * (q - box[0]))
 
 
+def _zeldovich_arguments(
+    q: Any, t: Any, amplitude: Any, box: Any, G: Any, rho0: Any
+) -> tuple[np.ndarray, float, tuple[float, float]]:
+    """The checked arguments of the Zel'dovich solution: q, :math:`A e^{\\omega_0 t}`, the box.
+
+    The solution holds only up to the first shell crossing, :math:`A e^{\\omega_0 t} = 1`,
+    i.e. :math:`t_c = \\ln(1/A) / \\omega_0`; a later t, or a q outside the box (one
+    wavelength of sheets), is refused by name.
+    """
+    q = as_real_array(q, "q")
+    t = as_bounded_scalar(t, "t", 0.0, 1e100)
+    amplitude = as_bounded_scalar(amplitude, "amplitude", 0.0, 1.0, open_low=True)
+    box = as_box(box, "box")
+    if q.size and (q.min() < box[0] or q.max() > box[1]):
+        raise ValueError(
+            f"q must lie in the box [{box[0]:g}, {box[1]:g}] (one wavelength of sheets); "
+            f"got values in [{q.min():g}, {q.max():g}]"
+        )
+    omega = math.sqrt(4.0 * math.pi * as_positive_scalar(G, "G") * as_positive_scalar(rho0, "rho0"))
+    t_cross = math.log(1.0 / amplitude) / omega
+    if t > t_cross * (1.0 + 1e-12):
+        raise ValueError(
+            f"t = {t:g} is past the first shell crossing at t_c = ln(1/A) / omega_0 = "
+            f"{t_cross:g} (amplitude={amplitude:g}, G * rho0 = {omega**2 / (4 * math.pi):g}), "
+            f"where the Zel'dovich solution ends"
+        )
+    return q, min(amplitude * math.exp(omega * t), 1.0), box
+
+
 def zeldovich_positions(
     q: Any, t: float, amplitude: float, *, box: Any = (0.0, 1.0), G: float = 1.0, rho0: float = 1.0
 ) -> np.ndarray:
@@ -298,18 +327,20 @@ def zeldovich_positions(
     numpy.ndarray
         The positions at time t.
 
+    Raises
+    ------
+    ValueError
+        For a t past the first shell crossing :math:`t_c = \\ln(1/A)/\\omega_0`, a q outside
+        the box, or an argument out of its range, by name.
+
     Examples
     --------
     >>> x = zeldovich_positions([0.25], 0.0, 0.01)
     >>> round(float(x[0]), 6)  # q - A / (2 pi)
     0.248408
     """
-    q = as_real_array(q, "q")
-    t = as_bounded_scalar(t, "t", 0.0, 1e100)
-    amplitude = as_bounded_scalar(amplitude, "amplitude", 0.0, 1.0, open_low=True)
-    box = as_box(box, "box")
-    omega = math.sqrt(4.0 * math.pi * as_positive_scalar(G, "G") * as_positive_scalar(rho0, "rho0"))
-    return q + _displacement(q, amplitude, box) * math.exp(omega * t)
+    q, growth, box = _zeldovich_arguments(q, t, amplitude, box, G, rho0)
+    return q + _displacement(q, amplitude, box) * (growth / amplitude)
 
 
 def zeldovich_density(
@@ -339,20 +370,21 @@ def zeldovich_density(
     numpy.ndarray
         The density at the sheets' positions :func:`zeldovich_positions` (inf at a caustic).
 
+    Raises
+    ------
+    ValueError
+        For a t past the first shell crossing :math:`t_c = \\ln(1/A)/\\omega_0`, a q outside
+        the box, or an argument out of its range, by name.
+
     Examples
     --------
     >>> float(zeldovich_density([0.0], 0.0, 0.01)[0])  # 1 / (1 - A)
     1.0101010101010102
     """
-    q = as_real_array(q, "q")
-    t = as_bounded_scalar(t, "t", 0.0, 1e100)
-    amplitude = as_bounded_scalar(amplitude, "amplitude", 0.0, 1.0, open_low=True)
-    box = as_box(box, "box")
-    rho0 = as_positive_scalar(rho0, "rho0")
-    omega = math.sqrt(4.0 * math.pi * as_positive_scalar(G, "G") * rho0)
+    q, growth, box = _zeldovich_arguments(q, t, amplitude, box, G, rho0)
     k = 2.0 * math.pi / (box[1] - box[0])
     with np.errstate(divide="ignore"):
-        return rho0 / np.abs(1.0 - amplitude * math.exp(omega * t) * np.cos(k * (q - box[0])))
+        return float(rho0) / np.abs(1.0 - growth * np.cos(k * (q - box[0])))
 
 
 def run_jeans(
