@@ -17,8 +17,10 @@ the ``pythonpath``), so ``python -m pytest notebooks/04_density.ipynb`` uses it 
   ``nbval-skip``, ``raises-exception`` and the comment markers), ``--nbval-sanitize-with``,
   ``--nbval-lax``, its output comparison and its failure report are used unchanged. A cell
   that raises, a changed output, a missing or an unexpected one fails its item.
-* **The student edition**, written once by ``python -m sph_lib.course.editions`` and
-  executed in the same pool (fixture ``executed_student_edition``).
+* **The student edition**, written once by ``python -m sph_lib.course.editions``; its
+  exercises (:func:`exercise_slice`: answer stubs, checks, the cells using the answers and
+  what they read) executed in the same pool (fixture ``executed_student_edition``). Every
+  other cell is the instructor's, unchanged (``tests/test_editions.py``), and reads no answer.
 * **Markers.** ``notebook`` is put on every item that reads a run (the nbval items and the
   tests using ``notebook_runs``, ``executed_lessons`` or ``executed_student_edition``);
   ``browser``, ``nbgrader`` and ``hub`` are set by their modules (``pytestmark``). All are
@@ -33,6 +35,7 @@ import os
 import shutil
 import signal
 import subprocess
+import symtable
 import sys
 import tempfile
 import threading
@@ -76,6 +79,77 @@ def saved_seconds(path: Path) -> float:
         return 0.0
     times = [datetime.datetime.fromisoformat(s.replace("Z", "+00:00")) for s in stamps]
     return (max(times) - min(times)).total_seconds()
+
+
+def bound_and_read(source: str) -> tuple[set[str], set[str]]:
+    """The global names a code cell binds, and those it reads from earlier cells.
+
+    From Python's own scopes (:mod:`symtable`), after IPython turns magics into calls: a
+    function's arguments and locals are not reads of the notebook's names.
+    """
+    from IPython.core.inputtransformer2 import TransformerManager
+
+    table = symtable.symtable(TransformerManager().transform_cell(source), "<cell>", "exec")
+    bound = {s.get_name() for s in table.get_symbols() if s.is_assigned() or s.is_imported()}
+    read = {s.get_name() for s in table.get_symbols() if s.is_referenced()}
+    scopes = list(table.get_children())
+    while scopes:
+        scope = scopes.pop()
+        scopes.extend(scope.get_children())
+        read |= {s.get_name() for s in scope.get_symbols() if s.is_referenced() and s.is_global()}
+        bound |= {s.get_name() for s in scope.get_symbols() if s.is_declared_global()}
+    return bound, read - bound  # a name the cell binds itself is taken as its own
+
+
+def _exercise_kind(cell: nbformat.NotebookNode) -> str:
+    """'answer', 'check' or '' (from nbgrader's metadata, stamped from the markers)."""
+    meta = cell.metadata.get("nbgrader", {})
+    return "answer" if meta.get("solution") else "check" if meta.get("grade") else ""
+
+
+def exercise_slice(notebook: nbformat.NotebookNode) -> tuple[list[int], set[str]]:
+    """The code cells a student's exercises touch, with what they need; the answers' names.
+
+    The answer cells (nbgrader ``solution``), the check cells (``grade``), the cells that read
+    a name an answer cell binds (they use the student's functions), and, back to front, the
+    last earlier cell that binds each global name one of those reads (the imports, a set-up).
+    Every other code cell is the instructor edition's, unchanged, and reads no answer: the
+    session's run of the lesson executes it.
+    """
+    cells = notebook.cells
+    scopes = {k: bound_and_read(c.source) for k, c in enumerate(cells) if c.cell_type == "code"}
+    exercises = {k for k in scopes if _exercise_kind(cells[k])}
+    answers = {
+        name for k in exercises if _exercise_kind(cells[k]) == "answer" for name in scopes[k][0]
+    }
+    needed = exercises | {k for k, (_, read) in scopes.items() if read & answers}
+    todo = sorted(needed)
+    while todo:
+        k = todo.pop()
+        for name in scopes[k][1]:
+            binder = max((j for j in scopes if j < k and name in scopes[j][0]), default=None)
+            if binder is not None and binder not in needed:
+                needed.add(binder)
+                todo.append(binder)
+    return sorted(needed), answers
+
+
+def write_exercise_slices(student: Path, target: Path) -> list[Path]:
+    """Each student notebook cut to its :func:`exercise_slice`, in order, into ``target``.
+
+    A kept cell carries its index in the whole notebook (``metadata.sph_cell``).
+    """
+    target.mkdir(parents=True, exist_ok=True)
+    written = []
+    for path in sorted(student.glob(NOTEBOOK_GLOB)):
+        notebook = nbformat.read(path, as_version=4)
+        needed, _ = exercise_slice(notebook)
+        for k in needed:
+            notebook.cells[k].metadata["sph_cell"] = k
+        notebook.cells = [notebook.cells[k] for k in needed]
+        nbformat.write(notebook, target / path.name)
+        written.append(target / path.name)
+    return written
 
 
 class NotebookRuns:
@@ -152,6 +226,8 @@ class NotebookRuns:
                     text=True,
                     timeout=300,
                 )
+                if result.returncode == 0:
+                    write_exercise_slices(target, self.cache / "student-exercises")
                 self._student = (target, result)
         return self._student
 
@@ -332,9 +408,9 @@ def pytest_runtestloop(session):
         runs.submit(lessons())
     runs.submit(item.parent.path for item in session.items if isinstance(item, ExecutedCell))
     if "executed_student_edition" in fixtures:
-        folder, result = runs.student_edition()
+        _, result = runs.student_edition()
         if result.returncode == 0:
-            runs.submit(sorted(folder.glob(NOTEBOOK_GLOB)))
+            runs.submit(sorted((runs.cache / "student-exercises").glob(NOTEBOOK_GLOB)))
 
 
 def pytest_terminal_summary(terminalreporter, config):
@@ -374,9 +450,15 @@ def student_edition(request) -> tuple[Path, subprocess.CompletedProcess]:
 
 @pytest.fixture(scope="session")
 def executed_student_edition(notebook_runs, student_edition) -> ExecutedFolder:
-    """Every student notebook's run (from a fresh ``python3`` kernel), by file name."""
-    folder, result = student_edition
+    """Every student notebook's exercises run (a fresh ``python3`` kernel each), by file name.
+
+    The cells of :func:`exercise_slice`, in order: the answer cells as students get them, the
+    checks, the cells that use the answers, and what those read. The rest of each lesson is
+    the instructor's code, which the lesson's own run executes; running it twice would double
+    the suite's time.
+    """
+    _, result = student_edition
     assert result.returncode == 0, result.stderr
-    paths = sorted(folder.glob(NOTEBOOK_GLOB))
+    paths = sorted((notebook_runs.cache / "student-exercises").glob(NOTEBOOK_GLOB))
     notebook_runs.submit(paths)
     return ExecutedFolder(notebook_runs, paths)

@@ -124,11 +124,11 @@ def test_student_edition_has_no_solutions_and_no_outputs(student_dir):
 
 @pytest.mark.parametrize("name", [p.name for p in INSTRUCTOR])
 def test_student_check_cells_fail_with_not_implemented(executed_student_edition, name):
-    notebook = executed_student_edition[name]  # run once, top to bottom, in a fresh kernel
+    """The exercises of the student edition, run in a fresh kernel (tests/notebook_runs.py):
+    each check says "not done yet", and every other cell, those using the answers too, runs."""
+    notebook = executed_student_edition[name]
     checks = 0
     for cell in notebook.cells:
-        if cell.cell_type != "code":
-            continue
         errors = [o for o in cell.outputs if o.output_type == "error"]
         if "check" in cell.metadata.get("tags", []):
             checks += 1

@@ -130,3 +130,28 @@ def test_the_session_fails_and_each_notebook_ran_once(session):
     assert outcome(session, "test_reads_the_run") == "PASSED"
     assert "notebook runs: 4 run(s) of 4 notebook(s)" in session.stdout
     assert "4 failed, 8 passed" in session.stdout
+
+
+def test_the_exercise_slice_keeps_answers_checks_their_users_and_what_they_read():
+    from notebook_runs import exercise_slice
+
+    def cell(source, kind=""):
+        made = new_code_cell(source)
+        if kind:
+            made.metadata["nbgrader"] = {"solution": kind == "answer", "grade": kind == "check"}
+        return made
+
+    notebook = new_notebook(
+        cells=[
+            cell("%matplotlib inline\nimport numpy as np"),  # 0: read by the answer
+            cell("x = np.linspace(0, 1, 5)\nslow = sum(range(10**6))"),  # 1: read by a user
+            cell("def f(y):\n    z = y + 1\n    return np.sum(z)", "answer"),  # 2
+            cell("assert f(np.zeros(2)) == 2", "check"),  # 3
+            cell("y = 3  # not read by the exercises"),  # 4
+            cell("try:\n    print(f(x))\nexcept NotImplementedError:\n    pass"),  # 5: a user
+            cell("print(slow, y)"),  # 6: reads neither the answers nor their inputs
+        ]
+    )
+    needed, answers = exercise_slice(notebook)
+    assert answers == {"f"}
+    assert needed == [0, 1, 2, 3, 5]  # the function's own y and z are not the notebook's

@@ -143,13 +143,11 @@ def test_physics_imports_nothing_of_the_course():
 
 def test_the_install_carries_every_subpackage():
     """An installed copy (the hub's) has each package of sph_lib: pyproject's find rule sees all."""
-    import tomllib
-
     import setuptools
+    import tomllib
 
     rule = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
     found = set(setuptools.find_packages(where=ROOT, **rule["packages"]["find"]))
-    on_disk = {
-        ".".join(init.parent.relative_to(ROOT).parts) for init in (ROOT / "sph_lib").rglob("__init__.py")
-    }
+    inits = (ROOT / "sph_lib").rglob("__init__.py")
+    on_disk = {".".join(init.parent.relative_to(ROOT).parts) for init in inits}
     assert on_disk and on_disk <= found, sorted(on_disk - found)
