@@ -89,13 +89,23 @@ def test_help_explains_each_option(tmp_path):
         (["--frobnicate"], "unrecognized arguments: --frobnicate"),
     ],
 )
-def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
-    result = run(*args, "--out", "out", cwd=tmp_path)
-    assert result.returncode == 2
-    assert result.stdout == ""
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1, result.stderr
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, monkeypatch, args, message):
+    status, out, err = run_here(tmp_path, capsys, monkeypatch, *args, "--out", "out")
+    assert status == 2
+    assert out == ""
+    lines = err.splitlines()
+    assert len(lines) == 1, err
     assert lines[0].startswith("sph-density: error: ") and message in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_input_from_the_shell_is_one_line_and_exit_2(tmp_path):
+    """The cases above in this process; one through the real program, argv to exit status."""
+    result = run("--eta", "1", "-2", "--out", "out", cwd=tmp_path)
+    assert result.returncode == 2 and result.stdout == ""
+    assert result.stderr == (
+        "sph-density: error: argument --eta: must be a finite number > 0, got '-2' (see --help)\n"
+    )
     assert not (tmp_path / "out").exists()
 
 
@@ -108,9 +118,18 @@ def test_out_that_is_a_file(tmp_path):
 
 # issue 9, class 6: the command line under faults, one line on stderr and exit 2
 def run_in_process(capsys, *args):
-    status = cli.main([*args])
+    try:
+        status = cli.main([*args])
+    except SystemExit as exit:  # argparse's own refusals end the program
+        status = exit.code
     out, err = capsys.readouterr()
     return status, out, err
+
+
+def run_here(folder, capsys, monkeypatch, *args):
+    """The command line in this process, in ``folder`` (a new interpreter costs seconds)."""
+    monkeypatch.chdir(folder)
+    return run_in_process(capsys, *args)
 
 
 def one_error_line(err):
@@ -129,10 +148,10 @@ def one_error_line(err):
         (["--n", "1" + "0" * 400], "needs about 1e308+ bytes of memory"),
     ],
 )
-def test_extreme_arguments_are_one_line_and_exit_2(tmp_path, args, message):
-    result = run(*args, "--out", "out", cwd=tmp_path)
-    assert result.returncode == 2 and result.stdout == ""
-    assert message in one_error_line(result.stderr)
+def test_extreme_arguments_are_one_line_and_exit_2(tmp_path, capsys, monkeypatch, args, message):
+    status, out, err = run_here(tmp_path, capsys, monkeypatch, *args, "--out", "out")
+    assert status == 2 and out == ""
+    assert message in one_error_line(err)
     assert not (tmp_path / "out").exists()
 
 
