@@ -3,7 +3,8 @@
 #                 new lessons added later; a notebook you changed is never overwritten)
 #   make instructor-lab - JupyterLab on notebooks/, the instructor edition with the solutions
 #   make test   - the whole test suite: library, CLI, style, strict nbval on every lesson,
-#                 editions, reports in a browser (each lesson executed once, two at a time)
+#                 editions, reports in a browser, grading, the hub (each lesson executed once);
+#                 two pytest sessions at once, the lessons' and the rest (tests/two_sessions.py)
 #   make test-fast - the inner loop (under a minute): everything but the tests marked
 #                 notebook, browser, nbgrader or hub (see pyproject.toml's markers)
 #   make run    - the exercise from the command line: results/sph_density_n100.{txt,png}
@@ -60,7 +61,7 @@ instructor-lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=notebooks --port=$(PORT) $(ROOT_FLAG)
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python tests/two_sessions.py
 
 FAST := not notebook and not browser and not nbgrader and not hub
 test-fast: $(STAMP)
