@@ -151,3 +151,19 @@ def test_the_install_carries_every_subpackage():
     inits = (ROOT / "sph_lib").rglob("__init__.py")
     on_disk = {".".join(init.parent.relative_to(ROOT).parts) for init in inits}
     assert on_disk and on_disk <= found, sorted(on_disk - found)
+
+
+def test_the_hub_roles_settings_are_in_the_repository():
+    """Each role the hub's spawner names has its settings here (a clean clone has them too)."""
+    import json
+
+    roles = ROOT / "hub" / "singleuser"
+    assert {"common", "instructor", "student"} <= {p.name for p in roles.iterdir()}
+    student = json.loads((roles / "student" / "jupyter_server_config.json").read_text())
+    extensions = student["ServerApp"]["jpserver_extensions"]
+    assert extensions["nbgrader.server_extensions.formgrader"] is False
+    tracked = subprocess.run(
+        ["git", "ls-files", "hub/singleuser"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.split()
+    if tracked:  # a git checkout: the files are committed, not only on this disk
+        assert "hub/singleuser/student/jupyter_server_config.json" in tracked
