@@ -196,6 +196,14 @@ class NotebookRuns:
         self.executions += 1
         notebook = nbformat.read(path, as_version=4)
         client = report_client(notebook, path.parent, allow_errors=True)
+        # the kernel talks over Unix sockets of its own: with many processes starting kernels
+        # at once (the two sessions of make test, a hub's servers), TCP ports picked free can
+        # be taken before the kernel binds them, and the kernel dies at start-up
+        with self._lock:
+            sockets = self.cache / "kernels" / f"k{len(self._clients) + len(self.seconds)}"
+        sockets.parent.mkdir(parents=True, exist_ok=True)
+        client.config.KernelManager.transport = "ipc"
+        client.config.KernelManager.ip = str(sockets)
         self._clients[path] = client
         try:
             client.execute(stderr=subprocess.DEVNULL)

@@ -5,7 +5,8 @@ nbval on that run, the student edition's exercises, the reports in Chromium) and
 (the library, the command lines, editions, nbgrader, the hand-in, the course hub) together
 select every test exactly once. Run one after the other, most of the suite's time went to
 a single busy core while the other waited. Each session's output is printed when it ends,
-then one line per session; the exit status is the first failing session's, else 0.
+then one line per session; the exit status is the first failing session's, else 0 (a
+session that options leave without a test is no failure, unless both are).
 
     python tests/two_sessions.py [pytest options for both sessions]
 """
@@ -13,6 +14,7 @@ then one line per session; the exit status is the first failing session's, else 
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -22,37 +24,59 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = "notebook or browser"
+NOTHING = 5  # pytest's exit status when a session selects no test (options narrowed it)
 SESSIONS = {
     "lessons": LESSONS,
     "library, commands, grading, hub": f"not ({LESSONS})",
 }
 
 
+def progress(log: Path) -> str:
+    """How far a session is, from the last ``[ NN%]`` pytest wrote to its log."""
+    found = re.findall(r"\[\s*(\d+)%\]", log.read_text(encoding="utf-8", errors="replace"))
+    return f"{found[-1]} %" if found else "collecting"
+
+
 def main(argv: list[str]) -> int:
+    with tempfile.TemporaryDirectory(prefix="sph-make-test-") as folder:
+        return run_sessions(argv, Path(folder))
+
+
+def run_sessions(argv: list[str], folder: Path) -> int:
     logs, processes, started = {}, {}, time.monotonic()
-    for name, markers in SESSIONS.items():
-        logs[name] = tempfile.TemporaryFile(mode="w+", encoding="utf-8")
-        processes[name] = subprocess.Popen(
-            [sys.executable, "-m", "pytest", "-m", markers, *argv],
-            cwd=ROOT,
-            stdout=logs[name],
-            stderr=subprocess.STDOUT,
-            start_new_session=True,  # Ctrl-C here ends each session's whole process group
-        )
+    for k, (name, markers) in enumerate(SESSIONS.items()):
+        logs[name] = folder / f"session{k}.log"
+        with logs[name].open("w", encoding="utf-8") as log:
+            processes[name] = subprocess.Popen(
+                [sys.executable, "-m", "pytest", "-m", markers, *argv],
+                cwd=ROOT,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,  # Ctrl-C here ends each session's whole process group
+            )
     print(
         f"make test: {len(SESSIONS)} pytest sessions at once: "
         + "; ".join(f"{name} (-m {markers!r})" for name, markers in SESSIONS.items()),
         flush=True,
     )
     seconds: dict[str, float] = {}
+    next_report = 60.0
     try:
         while len(seconds) < len(processes):
+            elapsed = time.monotonic() - started
+            if elapsed >= next_report:  # a line a minute, so that a long run shows it is alive
+                next_report += 60.0
+                running = [name for name in processes if name not in seconds]
+                print(
+                    f"make test: {elapsed / 60:.0f} min: "
+                    + ", ".join(f"{name} {progress(logs[name])}" for name in running),
+                    flush=True,
+                )
             for name, process in processes.items():
                 if name not in seconds and process.poll() is not None:
                     seconds[name] = time.monotonic() - started
-                    logs[name].seek(0)
                     print(f"\n===== session: {name} =====", flush=True)
-                    sys.stdout.write(logs[name].read())
+                    sys.stdout.write(logs[name].read_text(encoding="utf-8", errors="replace"))
                     sys.stdout.flush()
             time.sleep(0.5)
     except KeyboardInterrupt:
@@ -62,13 +86,16 @@ def main(argv: list[str]) -> int:
         for process in processes.values():
             process.wait()
         return 130
-    status = 0
     print()
     for name, process in processes.items():
-        verdict = "passed" if process.returncode == 0 else f"FAILED (exit {process.returncode})"
+        verdict = {0: "passed", NOTHING: "no test selected"}.get(
+            process.returncode, f"FAILED (exit {process.returncode})"
+        )
         print(f"make test: session {name}: {verdict} after {seconds[name]:.0f} s")
-        status = status or process.returncode
-    return status
+    codes = [process.returncode for process in processes.values()]
+    if all(code == NOTHING for code in codes):
+        return NOTHING
+    return next((code for code in codes if code not in (0, NOTHING)), 0)
 
 
 if __name__ == "__main__":
