@@ -15,8 +15,8 @@ singleuser:
     tag: "1"
   cmd: jupyterhub-singleuser
   defaultUrl: /lab
-  # Measured on the local hub: one student's server and kernel peak at 266 MB PSS
-  # (307 MB RSS) on the shock-tube lesson, the heaviest. The guarantee is that peak, rounded
+  # Measured on the local hub: one student's server and kernel peak at 251-255 MB PSS
+  # (291-294 MB RSS) on the shock-tube lesson, the heaviest. The guarantee is that peak, rounded
   # up; the limit leaves room for a student's own larger runs (a kernel past it is restarted).
   memory:
     guarantee: 320M
