@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import copy
 import datetime
+import itertools
 import os
 import shutil
 import signal
@@ -172,6 +173,7 @@ class NotebookRuns:
         self._student: tuple[Path, subprocess.CompletedProcess] | None = None
         self.seconds: dict[Path, float] = {}
         self.executions = 0
+        self._numbers = itertools.count(1)
 
     def executed_path(self, path: Path) -> Path:
         """Where the executed copy of ``path`` is written."""
@@ -194,13 +196,13 @@ class NotebookRuns:
 
         start = time.perf_counter()
         self.executions += 1
+        number = next(self._numbers)  # names this run's kernel sockets (atomic: no lock)
         notebook = nbformat.read(path, as_version=4)
         client = report_client(notebook, path.parent, allow_errors=True)
         # the kernel talks over Unix sockets of its own: with many processes starting kernels
         # at once (the two sessions of make test, a hub's servers), TCP ports picked free can
         # be taken before the kernel binds them, and the kernel dies at start-up
-        with self._lock:
-            sockets = self.cache / "kernels" / f"k{len(self._clients) + len(self.seconds)}"
+        sockets = self.cache / "kernels" / f"k{number}"
         sockets.parent.mkdir(parents=True, exist_ok=True)
         client.config.KernelManager.transport = "ipc"
         client.config.KernelManager.ip = str(sockets)
