@@ -61,7 +61,7 @@ instructor-lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=notebooks --port=$(PORT) $(ROOT_FLAG)
 
 test: $(STAMP)
-	$(BIN)/python tests/two_sessions.py --durations=15
+	$(BIN)/python tests/two_sessions.py
 
 FAST := not notebook and not browser and not nbgrader and not hub
 test-fast: $(STAMP)

@@ -29,6 +29,7 @@ the ``pythonpath``), so ``python -m pytest notebooks/04_density.ipynb`` uses it 
 
 from __future__ import annotations
 
+import ast
 import copy
 import datetime
 import itertools
@@ -82,24 +83,85 @@ def saved_seconds(path: Path) -> float:
     return (max(times) - min(times)).total_seconds()
 
 
+def _names(code: str, bound: set[str], read: set[str]) -> None:
+    """Add what one simple statement (or expression) binds and reads from outside it."""
+    table = symtable.symtable(code, "<cell>", "exec")
+    names = table.get_symbols()
+    reads = {s.get_name() for s in names if s.is_referenced()}
+    binds = {s.get_name() for s in names if s.is_assigned() or s.is_imported()}
+    scopes = list(table.get_children())
+    while scopes:  # a function's own arguments and locals are not the notebook's names
+        scope = scopes.pop()
+        scopes.extend(scope.get_children())
+        names = scope.get_symbols()
+        reads |= {s.get_name() for s in names if s.is_referenced() and s.is_global()}
+        binds |= {s.get_name() for s in names if s.is_declared_global()}
+    tree = ast.parse(code)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.AugAssign) and isinstance(node.target, ast.Name):
+            reads.add(node.target.id)  # x += 1 reads x (symtable calls it assigned only)
+        magic = (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and node.func.attr in ("run_line_magic", "run_cell_magic")
+            and node.args
+            and isinstance(node.args[-1], ast.Constant)
+            and isinstance(node.args[-1].value, str)
+        )
+        if magic:  # the Python a magic runs: %timeit f(x), %%time
+            try:
+                _statements(ast.parse(node.args[-1].value).body, binds, reads)
+            except SyntaxError:  # not Python (%matplotlib inline, %%bash)
+                pass
+    read |= reads - bound
+    bound |= binds
+
+
+def _statements(body: list[ast.stmt], bound: set[str], read: set[str]) -> None:
+    """Walk statements in order; a loop's or a with's target is bound before its body."""
+    for statement in body:
+        if isinstance(statement, ast.For | ast.AsyncFor):
+            _names(ast.unparse(statement.iter), bound, read)
+            _names(f"{ast.unparse(statement.target)} = None", bound, read)
+            _statements(statement.body + statement.orelse, bound, read)
+        elif isinstance(statement, ast.While | ast.If):
+            _names(ast.unparse(statement.test), bound, read)
+            _statements(statement.body + statement.orelse, bound, read)
+        elif isinstance(statement, ast.With | ast.AsyncWith):
+            for item in statement.items:
+                _names(ast.unparse(item.context_expr), bound, read)
+                if item.optional_vars is not None:
+                    _names(f"{ast.unparse(item.optional_vars)} = None", bound, read)
+            _statements(statement.body, bound, read)
+        elif isinstance(statement, ast.Try):
+            _statements(statement.body, bound, read)
+            for handler in statement.handlers:
+                if handler.type is not None:
+                    _names(ast.unparse(handler.type), bound, read)
+                if handler.name:
+                    bound.add(handler.name)
+                _statements(handler.body, bound, read)
+            _statements(statement.orelse + statement.finalbody, bound, read)
+        else:
+            _names(ast.unparse(statement), bound, read)
+
+
 def bound_and_read(source: str) -> tuple[set[str], set[str]]:
     """The global names a code cell binds, and those it reads from earlier cells.
 
-    From Python's own scopes (:mod:`symtable`), after IPython turns magics into calls: a
-    function's arguments and locals are not reads of the notebook's names.
+    Statement by statement, in the order they run, from Python's own scopes
+    (:mod:`symtable`): a name is read from earlier cells unless the cell bound it before
+    (``x = x[mask]`` and ``x += 1`` read x; ``for x in xs:`` binds x for its body); inside a
+    function, class, lambda or comprehension only the names that resolve to the notebook's
+    globals are reads. IPython turns magics into calls first, and the Python a line or cell
+    magic runs (``%timeit f(x)``) counts too.
     """
     from IPython.core.inputtransformer2 import TransformerManager
 
-    table = symtable.symtable(TransformerManager().transform_cell(source), "<cell>", "exec")
-    bound = {s.get_name() for s in table.get_symbols() if s.is_assigned() or s.is_imported()}
-    read = {s.get_name() for s in table.get_symbols() if s.is_referenced()}
-    scopes = list(table.get_children())
-    while scopes:
-        scope = scopes.pop()
-        scopes.extend(scope.get_children())
-        read |= {s.get_name() for s in scope.get_symbols() if s.is_referenced() and s.is_global()}
-        bound |= {s.get_name() for s in scope.get_symbols() if s.is_declared_global()}
-    return bound, read - bound  # a name the cell binds itself is taken as its own
+    bound: set[str] = set()
+    read: set[str] = set()
+    _statements(ast.parse(TransformerManager().transform_cell(source)).body, bound, read)
+    return bound, read
 
 
 def _exercise_kind(cell: nbformat.NotebookNode) -> str:
@@ -111,11 +173,13 @@ def _exercise_kind(cell: nbformat.NotebookNode) -> str:
 def exercise_slice(notebook: nbformat.NotebookNode) -> tuple[list[int], set[str]]:
     """The code cells a student's exercises touch, with what they need; the answers' names.
 
-    The answer cells (nbgrader ``solution``), the check cells (``grade``), the cells that read
-    a name an answer cell binds (they use the student's functions), and, back to front, the
-    last earlier cell that binds each global name one of those reads (the imports, a set-up).
-    Every other code cell is the instructor edition's, unchanged, and reads no answer: the
-    session's run of the lesson executes it.
+    The answer cells (nbgrader ``solution``), the check cells (``grade``), the cells that
+    use an answer (they read a name an answer cell binds, or one a cell using an answer
+    binds, and so on down the notebook), and, back to front, the last earlier cell that binds
+    each global name one of those reads (the imports, a set-up). Every other code cell is the
+    instructor edition's, unchanged, and reads nothing that comes from an answer: the
+    session's run of the lesson executes it. Not seen: a cell that changes state without a
+    name (``np.random.seed``, ``os.chdir``) or binds through ``from m import *``.
     """
     cells = notebook.cells
     scopes = {k: bound_and_read(c.source) for k, c in enumerate(cells) if c.cell_type == "code"}
@@ -123,7 +187,13 @@ def exercise_slice(notebook: nbformat.NotebookNode) -> tuple[list[int], set[str]
     answers = {
         name for k in exercises if _exercise_kind(cells[k]) == "answer" for name in scopes[k][0]
     }
-    needed = exercises | {k for k, (_, read) in scopes.items() if read & answers}
+    derived, needed = set(answers), set(exercises)
+    for k, (bound, read) in sorted(scopes.items()):  # in order: what an answer reaches
+        if k in exercises or read & derived:
+            needed.add(k)
+            derived |= bound if _exercise_kind(cells[k]) != "check" else set()
+        else:
+            derived -= bound  # bound again from the instructor's code alone
     todo = sorted(needed)
     while todo:
         k = todo.pop()

@@ -145,13 +145,18 @@ def test_the_exercise_slice_keeps_answers_checks_their_users_and_what_they_read(
         cells=[
             cell("%matplotlib inline\nimport numpy as np"),  # 0: read by the answer
             cell("x = np.linspace(0, 1, 5)\nslow = sum(range(10**6))"),  # 1: read by a user
-            cell("def f(y):\n    z = y + 1\n    return np.sum(z)", "answer"),  # 2
-            cell("assert f(np.zeros(2)) == 2", "check"),  # 3
-            cell("y = 3  # not read by the exercises"),  # 4
-            cell("try:\n    print(f(x))\nexcept NotImplementedError:\n    pass"),  # 5: a user
-            cell("print(slow, y)"),  # 6: reads neither the answers nor their inputs
+            cell("mask = x > 0"),  # 2: read by 3
+            cell("x = x[mask]  # reads the x of 1"),  # 3: read by a user
+            cell("def f(y):\n    z = y + 1\n    return np.sum(z)", "answer"),  # 4
+            cell("assert f(np.zeros(2)) == 2", "check"),  # 5
+            cell("y = 3  # not read by the exercises"),  # 6
+            cell("try:\n    r = f(x)\nexcept NotImplementedError:\n    r = None"),  # 7: a user
+            cell("print(r)  # uses the answer through r"),  # 8
+            cell("for k in range(3):\n    print(k, slow, y)"),  # 9: nothing of the answer
+            cell("%timeit f(x)"),  # 10: a user, through a magic
+            cell("r = 0\nprint(r)"),  # 11: r bound again by the instructor's code
         ]
     )
     needed, answers = exercise_slice(notebook)
     assert answers == {"f"}
-    assert needed == [0, 1, 2, 3, 5]  # the function's own y and z are not the notebook's
+    assert needed == [0, 1, 2, 3, 4, 5, 7, 8, 10]  # f's own y and z are not the notebook's

@@ -1,12 +1,14 @@
-"""``make test``: the whole suite as two pytest sessions at once, one per core.
+"""``make test``: the whole suite as two pytest sessions side by side.
 
 The lessons' session (tests marked ``notebook`` or ``browser``: each lesson executed once,
 nbval on that run, the student edition's exercises, the reports in Chromium) and the rest
 (the library, the command lines, editions, nbgrader, the hand-in, the course hub) together
-select every test exactly once. Run one after the other, most of the suite's time went to
-a single busy core while the other waited. Each session's output is printed when it ends,
-then one line per session; the exit status is the first failing session's, else 0 (a
-session that options leave without a test is no failure, unless both are).
+select every test exactly once. In one session, most of the suite's time went to a single
+busy core while the other waited (the lessons' session still runs two kernels at a time).
+Each session's output is printed when it ends, with its 15 slowest tests, then one line per
+session; a progress line comes every minute. The exit status is that of the first session
+in ``SESSIONS`` that failed, else 0; a session that the options leave without a test is no
+failure, unless both are. Options that the two cannot share are refused (``SHARED``).
 
     python tests/two_sessions.py [pytest options for both sessions]
 """
@@ -37,9 +39,26 @@ def progress(log: Path) -> str:
     return f"{found[-1]} %" if found else "collecting"
 
 
+SHARED = ("-m", "--notebook-cache", "--lf", "--last-failed", "--junitxml", "--junit-xml")
+"""Options the two sessions cannot share: each session has its own ``-m`` (a second one
+would replace it), and the two would clear the same notebook cache and write the same
+last-failed cache and XML file. Use ``python -m pytest`` (one session) for them."""
+
+
 def main(argv: list[str]) -> int:
+    refused = [arg for arg in argv if arg.split("=")[0] in SHARED]
+    if refused:
+        print(
+            f"two_sessions: error: {refused[0]} cannot be shared by the two sessions; "
+            f"run python -m pytest {' '.join(argv)} (one session) instead",
+            file=sys.stderr,
+        )
+        return 2
+    # a CI timeout or a closed terminal ends both sessions, as Ctrl-C does
+    for number in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(number, signal.default_int_handler)
     with tempfile.TemporaryDirectory(prefix="sph-make-test-") as folder:
-        return run_sessions(argv, Path(folder))
+        return run_sessions(["--durations=15", *argv], Path(folder))
 
 
 def run_sessions(argv: list[str], folder: Path) -> int:
@@ -83,8 +102,11 @@ def run_sessions(argv: list[str], folder: Path) -> int:
         for process in processes.values():
             if process.poll() is None:
                 os.killpg(process.pid, signal.SIGINT)
-        for process in processes.values():
+        for name, process in processes.items():
             process.wait()
+            if name not in seconds:  # what it had done before it was stopped
+                print(f"\n===== session: {name} (stopped) =====", flush=True)
+                sys.stdout.write(logs[name].read_text(encoding="utf-8", errors="replace"))
         return 130
     print()
     for name, process in processes.items():
