@@ -48,6 +48,9 @@ ARGS = [
 LOCAL = ("file:", "data:", "blob:", "about:")
 WCAG = ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa"]
 PLACEHOLDER = "No description has been provided for this image"
+LOADED = 120_000
+"""Milliseconds a page may take to load and draw: make test's other session (a hub of nine
+servers, nbgrader) runs at the same time, and a report that loads in 6 s alone took over 30."""
 
 
 @pytest.fixture(scope="module")
@@ -85,6 +88,7 @@ def browser():
 def new_page(browser, allowed=LOCAL):
     """A page whose requests outside ``allowed`` are blocked and recorded."""
     context = browser.new_context(viewport={"width": 1400, "height": 1100})
+    context.set_default_timeout(LOADED)  # a 7 MB report on a machine busy with the other session
     blocked: list[str] = []
 
     def route(request_route):
@@ -148,11 +152,11 @@ def test_report_renders_offline(browser, reports, lesson, axe):
         for output in cell.get("outputs", [])
     )
     if has_widgets:
-        page.wait_for_selector(".widget-slider", timeout=30_000)
+        page.wait_for_selector(".widget-slider", timeout=LOADED)
     page.wait_for_function("window.MathJax && MathJax.startup && MathJax.startup.promise")
     page.evaluate("MathJax.startup.promise")
     page.wait_for_function(
-        "Array.from(document.images).every(i => i.complete && i.naturalWidth > 0)", timeout=30_000
+        "Array.from(document.images).every(i => i.complete && i.naturalWidth > 0)", timeout=LOADED
     )
 
     assert blocked == [], f"requests outside the file system: {blocked[:3]}"
