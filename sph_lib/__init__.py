@@ -15,7 +15,7 @@ Beyond the exercise: ghost boundaries (``density(..., boundary="mirror" | "perio
 the kernels :data:`M5`, :data:`M6`, :data:`WENDLAND_C2`, :data:`GAUSSIAN`, disordered
 particles (:func:`jittered_positions`, :func:`random_positions`) and per-particle smoothing
 lengths (:func:`adaptive_smoothing_lengths`), the SPH estimate of any field and of its
-gradient (:func:`interpolate`, :func:`gradient`, :func:`equal_mass_positions`). Lesson 10
+gradient (:func:`interpolate`, :func:`gradient`, :func:`equal_mass_positions`). Lesson 11
 moves the particles: :func:`run_shock_tube` (SPH hydrodynamics, :mod:`sph_lib.hydro`, one
 driver :func:`evolve` for every set-up) against :func:`exact_riemann` (the exact Riemann
 solver, :mod:`sph_lib.riemann`). Self-gravity: :func:`self_gravity` and

@@ -1,4 +1,4 @@
-"""SPH interpolation of any field and of its gradient (lessons 09 and 10).
+"""SPH interpolation of any field and of its gradient (lessons 10 and 11).
 
 The density sum is one case of a general rule. Any field A is first smoothed by the kernel,
 
@@ -29,11 +29,11 @@ the kernel, :math:`\\partial W_{ij} / \\partial x_i = (\\sigma / h^2)\\, w'(q_{i
     \\text{linear:}\\quad (\\partial_x A)_i = \\frac{\\sum_j V_j (A_j - A_i) \\partial_i W_{ij}}
     {\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}}                                     \\tag{10.4}
 
-(10.2) is exact for a constant field, (10.4) for a linear one as well, at any particle
-positions and at an open edge; (10.3) is the form of the momentum equation, whose pair forces
+(11.2) is exact for a constant field, (11.4) for a linear one as well, at any particle
+positions and at an open edge; (11.3) is the form of the momentum equation, whose pair forces
 are equal and opposite *only with one h for all particles*: with one h per particle (gather,
-:math:`\\partial_i W(r_{ij}, h_i)`) the pair terms no longer cancel and (10.3) does not conserve
-momentum (a conservative code symmetrises :math:`W_{ij}` or uses the grad-h form, lessons 11
+:math:`\\partial_i W(r_{ij}, h_i)`) the pair terms no longer cancel and (11.3) does not conserve
+momentum (a conservative code symmetrises :math:`W_{ij}` or uses the grad-h form, lessons 12
 and 12).
 All sums use the pair walks of :mod:`sph_lib.pairs`.
 """
@@ -55,7 +55,7 @@ from .pairs import Term, pair_sums
 __all__ = ["CORRECTIONS", "GRADIENT_FORMS", "gradient", "interpolate"]
 
 GRADIENT_FORMS = ("plain", "difference", "symmetric", "linear")
-"""The forms of :func:`gradient`: equations (10.1) to (10.4)."""
+"""The forms of :func:`gradient`: equations (11.1) to (11.4)."""
 
 CORRECTIONS = ("none", "shepard", "linear")
 """Corrections of :func:`interpolate`: none, zeroth moment (Shepard), first moment (linear)."""
@@ -257,14 +257,14 @@ def gradient(
     boundary: str | None = None,
     box: Any = None,
 ) -> np.ndarray:
-    """Estimate dA/dx at the particles, in one of the forms (10.1) to (10.4).
+    """Estimate dA/dx at the particles, in one of the forms (11.1) to (11.4).
 
     ``"plain"`` differentiates (9.2) as it stands; ``"difference"`` subtracts :math:`A_i`
     times the gradient of the partition of unity (exact for a constant field); ``"symmetric"``
     is the form of the SPH momentum equation, conservative (:math:`\\sum_i V_i (\\partial_x A)_i
     = 0` on a periodic box) only with a scalar ``h``: with one h per particle the pair terms
     :math:`\\partial_i W(r_{ij}, h_i)` and :math:`\\partial_j W(r_{ji}, h_j)` differ, and the total
-    is not 0 (use the grad-h momentum equation of lessons 11 and 12 for that); ``"linear"``
+    is not 0 (use the grad-h momentum equation of lessons 12 and 13 for that); ``"linear"``
     divides the difference form by the discrete first moment
     :math:`\\sum_j V_j (x_j - x_i) \\partial_i W_{ij}`, which is 1 for the integral but not for
     a sum, so that a linear field is exact everywhere (a particle with no neighbour in its
@@ -284,7 +284,7 @@ def gradient(
     rho : float or array_like, optional
         Densities, > 0; by default :func:`~sph_lib.density` with the same h, kernel, boundary.
     form : {"plain", "difference", "symmetric", "linear"}, default "difference"
-        Which of (10.1) to (10.4).
+        Which of (11.1) to (11.4).
     kernel : Kernel or str, default M4
         Smoothing kernel (its dw/dq).
     boundary : {"open", "mirror", "periodic"}, optional

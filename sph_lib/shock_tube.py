@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     """
     parser = _Parser(
         prog=PROG,
-        description="SPH Sod shock tube against the exact Riemann solution (lesson 10).",
+        description="SPH Sod shock tube against the exact Riemann solution (lesson 13).",
     )
     parser.add_argument("--n-left", type=_integer, default=400, help="particles left of x = 0")
     parser.add_argument("--t-end", type=_number, default=0.2, help="end time (default 0.2)")
@@ -89,7 +89,7 @@ def write_shock_tube(path: str | Path, run: ShockTubeRun) -> Path:
     settings = ", ".join(f"{k} = {v}" for k, v in run.settings.items())
     header = "\n".join(
         [
-            "sph_lib SPH shock tube (lesson 10)",
+            "sph_lib SPH shock tube (lesson 13)",
             f"left (rho, v, p) = {run.left}, right = {run.right}, gamma = {run.gamma}",
             f"t = {final.t!r}, particles = {final.x.size}, mass = {final.m!r}",
             settings,

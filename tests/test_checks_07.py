@@ -319,3 +319,40 @@ def test_messages_are_one_sentence():
 def test_library_shortcuts_are_refused(check, shortcut, named):
     with pytest.raises(CheckFailed, match=rf"uses {named}.*which does the exercise for you"):
         check(shortcut)
+
+
+def _seed_bias(spread):
+    """A student's my_seed_bias with a chosen way of measuring the spread of the biases."""
+
+    def my_seed_bias(make, h_n, seeds):
+        biases = []
+        pooled = []
+        for seed in seeds:
+            x = make(seed)
+            error = sph.density(x, h_n / x.size, boundary="periodic") / x.size - 1
+            biases.append(error.mean())
+            pooled.extend(error)
+        return float(np.mean(biases)), spread(np.array(biases), np.array(pooled))
+
+    return my_seed_bias
+
+
+def test_the_seed_bias_of_a_loop_passes(capsys):
+    checks.check_seed_bias(_seed_bias(lambda b, p: b.std(ddof=1) / np.sqrt(b.size)))
+    assert capsys.readouterr().out.startswith("Correct: your mean bias and its standard error")
+
+
+@pytest.mark.parametrize(
+    ("spread", "message"),
+    [
+        (lambda b, p: b.std() / np.sqrt(b.size), "ddof=0"),
+        (lambda b, p: b.std(ddof=1), "divides it by sqrt"),
+        (lambda b, p: p.std(ddof=1) / np.sqrt(p.size), "all particles pooled"),
+        (lambda b, p: 100 * b.std(ddof=1) / np.sqrt(b.size), "in percent"),
+        (lambda b, p: b.var(ddof=1), r"std of the per-seed biases \(ddof=1\) / sqrt\(k\)"),
+    ],
+    ids=["ddof 0", "the std", "pooled", "percent", "variance"],
+)
+def test_seed_bias_slips_are_named(spread, message):
+    with pytest.raises(checks.CheckFailed, match=message):
+        checks.check_seed_bias(_seed_bias(spread))

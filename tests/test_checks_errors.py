@@ -1,4 +1,4 @@
-"""The checks of lesson 12's exercises: the L1 error by particles and by volume."""
+"""The checks of lesson 13's exercises: the L1 error by particles and by volume."""
 
 import numpy as np
 import pytest

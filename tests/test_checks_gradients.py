@@ -1,4 +1,4 @@
-"""The checks of lesson 10 (gradients and convergence): the students' own sums pass, the
+"""The checks of lesson 11 (gradients and convergence): the students' own sums pass, the
 common slips are named."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""The checks of lesson 09 (interpolation): the students' own sums pass, the common slips are
+"""The checks of lesson 10 (interpolation): the students' own sums pass, the common slips are
 named."""
 
 import numpy as np

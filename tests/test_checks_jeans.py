@@ -1,4 +1,4 @@
-"""Checks of lesson 14: right answers pass, the common slips are named, shortcuts refused."""
+"""Checks of lesson 16: right answers pass, the common slips are named, shortcuts refused."""
 
 import math
 

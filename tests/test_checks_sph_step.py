@@ -1,4 +1,4 @@
-"""Lesson 12's capstone checks: a correct student SPH step matches the library to about 1e-8,
+"""The capstone's checks (lessons 14, 15): a correct student SPH step matches the library to 1e-8,
 and the usual slips (Omega left out, the viscosity's sign, drift before kick, ...) fail with
 their sentence."""
 
@@ -160,7 +160,7 @@ def test_density_slips_are_named(slip, sentence):
 @pytest.mark.parametrize(
     ("slip", "sentence"),
     [
-        ("no omega", r"alpha_u=0\), dvdt.*check the pressure terms of \(11.4\)"),
+        ("no omega", r"alpha_u=0\), dvdt.*check the pressure terms of \(12.4\)"),
         ("ghost v", "only the particles near a wall are off: every ghost carries"),
         ("viscosity sign", "the viscosity has the wrong sign"),
         ("conductivity sign", "the conductivity has the wrong sign"),

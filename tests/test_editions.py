@@ -332,7 +332,9 @@ def test_the_readme_by_hand_commands_work_as_written(tmp_path):
         deadline, answer = time.monotonic() + 90, None
         while time.monotonic() < deadline and process.poll() is None and answer is None:
             try:
-                url = f"http://127.0.0.1:{port}/api/contents/01_particles_and_smoothing_length.ipynb"
+                url = (
+                    f"http://127.0.0.1:{port}/api/contents/01_particles_and_smoothing_length.ipynb"
+                )
                 with urllib.request.urlopen(f"{url}?token=t", timeout=5) as response:
                     answer = json.load(response)
             except OSError:

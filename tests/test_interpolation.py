@@ -233,9 +233,9 @@ def test_symmetric_form_conserves_momentum(jittered):
 
 
 def test_symmetric_form_does_not_conserve_momentum_with_one_h_per_particle():
-    """Documented: with array h (gather, dW(r_ij, h_i)) the pair terms of (10.3) do not cancel.
+    """Documented: with array h (gather, dW(r_ij, h_i)) the pair terms of (11.3) do not cancel.
 
-    Lesson 10's set-up (Step 2: n = 200, jitter 0.3, periodic, eta = 1.2): one h gives a total
+    Lesson 11's set-up (Step 2: n = 200, jitter 0.3, periodic, eta = 1.2): one h gives a total
     of 0 to round-off; adaptive h gives +0.268, more than the non-conservative difference form
     (9e-3).
     """

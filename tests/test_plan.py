@@ -70,16 +70,6 @@ def test_sessions_keep_the_order_and_the_budget():
     assert groups == [["01", "02"], ["03"], ["04"], ["05"], ["06", "07"]]
 
 
-# Lessons that ask for more than about an hour, and why they were not split (yet). Each has a
-# session of its own in the plan (notebooks/README.md); any other lesson over the limit fails.
-LONG = {
-    "07_disorder_and_noise.ipynb": "three exercises that build: bias and scatter, d rho/dh and "
-    "the whole Newton-Raphson loop (25 solution lines)",
-    "13_your_own_sph_code.ipynb": "the capstone: the student's density, rates and "
-    "kick-drift-kick (55 solution lines), a session of its own",
-}
-
-
 @pytest.mark.parametrize("path", LESSONS, ids=lambda path: path.name[:2])
 def test_every_lesson_states_its_measured_time_and_fits_a_session(path):
     work = plan.lesson_work(path)
@@ -87,9 +77,7 @@ def test_every_lesson_states_its_measured_time_and_fits_a_session(path):
         f"{path.name} states {plan.stated_minutes(path)} minutes; the plan counts "
         f"{work.minutes:.1f} (python -m sph_lib.course.plan)"
     )
-    if path.name not in LONG:
-        assert work.rounded_minutes <= plan.LESSON_MINUTES + 5  # "about" 60
-    assert work.rounded_minutes <= plan.SESSION_MINUTES
+    assert work.rounded_minutes <= plan.LESSON_MINUTES + 5  # "about" 60, every lesson
 
 
 def test_the_plan_groups_every_lesson_into_sessions_within_the_budget():

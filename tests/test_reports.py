@@ -105,8 +105,8 @@ def test_assets_are_cached_outside_the_repository_and_pinned(monkeypatch, tmp_pa
     [
         "01_particles_and_smoothing_length",
         "05_results_and_discussion",
-        "09_sph_interpolation",
-        "10_gradients_and_convergence",
+        "10_sph_interpolation",
+        "11_gradients_and_convergence",
     ],
 )
 def test_every_lesson_has_a_title_and_a_summary(name):

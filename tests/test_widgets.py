@@ -53,7 +53,7 @@ def test_status_follows_the_sliders():
 
 
 def test_interpolation_status_gives_the_measured_errors():
-    """The numbers of lesson 10, Step 1: lattice n = 100, h = 1.2 spacings, open walls."""
+    """The numbers of lesson 11, Step 1: lattice n = 100, h = 1.2 spacings, open walls."""
     explorer = widgets.interpolation_explorer(n=100, eta=1.2, field="linear", form="plain")
     assert "h = 1.20 spacings = 0.012" in explorer.status.value
     assert "largest error inside 0.0224, at the first particle 47" in explorer.status.value

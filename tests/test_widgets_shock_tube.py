@@ -1,4 +1,4 @@
-"""The shock-tube explorer of lesson 12: runs made once, a time slider, a dissipation dropdown."""
+"""The shock-tube explorer of lesson 13: runs made once, a time slider, a dissipation dropdown."""
 
 import functools
 

@@ -638,7 +638,7 @@ def interpolation_explorer(
 
     Particles on the lattice ``uniform_positions(n)``, mass 1/n and the known volumes 1/n
     (rho = 1), open walls; h = eta / n. Top: A and equation (9.2); bottom: dA/dx and the
-    gradient form chosen, equations (10.1) to (10.4). The status line gives the largest gradient
+    gradient form chosen, equations (11.1) to (11.4). The status line gives the largest gradient
     error inside (more than 2h from a wall) and at the first particle.
 
     Parameters
@@ -946,7 +946,7 @@ DISSIPATION = {
 def shock_tube_runs(
     n_left: int = 100, times: Sequence[float] = (0.0, 0.05, 0.1, 0.15, 0.2)
 ) -> dict[str, ShockTubeRun]:
-    """Sod runs for each entry of :data:`DISSIPATION`, with snapshots at ``times`` (lesson 12).
+    """Sod runs for each entry of :data:`DISSIPATION`, with snapshots at ``times`` (lesson 13).
 
     Parameters
     ----------
@@ -970,7 +970,7 @@ def shock_tube_runs(
 def shock_tube_explorer(
     runs: Mapping[str, ShockTubeRun], t: float | None = None, dissipation: str | None = None
 ) -> Explorer:
-    """The Sod shock tube in four panels, SPH against exact, with a time slider (lesson 12).
+    """The Sod shock tube in four panels, SPH against exact, with a time slider (lesson 13).
 
     A slider over the runs' snapshot times and a dropdown over the runs (viscosity and
     conductivity on, or one of them off). Nothing is computed on a slider move: the runs are

@@ -24,7 +24,7 @@ module named by its topic, and every check is importable from here.
 """
 
 from .density import check_density, check_density_field
-from .disorder import check_adaptive_h, check_bias_and_scatter, check_drho_dh
+from .disorder import check_adaptive_h, check_bias_and_scatter, check_drho_dh, check_seed_bias
 from .edges import check_mirror_density, check_shepard
 from .engine import CheckFailed
 from .errors import check_particle_l1, check_volume_l1
@@ -46,7 +46,12 @@ from .shock_tube import (
     check_star_pressure,
     check_time_step,
 )
-from .sph_step import check_sph_density, check_sph_derivatives, check_sph_run
+from .sph_step import (
+    check_sph_density,
+    check_sph_derivatives,
+    check_sph_run,
+    check_sph_update,
+)
 
 __all__ = [
     "CheckFailed",
@@ -74,6 +79,7 @@ __all__ = [
     "check_particle_l1",
     "check_positions",
     "check_pressure_function",
+    "check_seed_bias",
     "check_sheet_gravity",
     "check_shepard",
     "check_shepard_interpolant",
@@ -81,6 +87,7 @@ __all__ = [
     "check_sph_density",
     "check_sph_derivatives",
     "check_sph_run",
+    "check_sph_update",
     "check_star_pressure",
     "check_time_step",
     "check_volume_l1",

@@ -1,4 +1,4 @@
-"""The checks of lesson 07 (disorder and noise; adaptive h)."""
+"""The checks of lessons 07 (disorder and noise) and 08 (adaptive smoothing lengths)."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ from .engine import (
     _refuse_shortcuts,
 )
 
-__all__ = ["check_adaptive_h", "check_bias_and_scatter", "check_drho_dh"]
+__all__ = ["check_adaptive_h", "check_bias_and_scatter", "check_drho_dh", "check_seed_bias"]
 
 
 def _periodic_density(x: np.ndarray, h: float, *, self_term: bool = True) -> np.ndarray:
@@ -149,6 +149,85 @@ def check_bias_and_scatter(my_bias_and_scatter: Callable[[Any, float], Any]) -> 
     _passed(
         f"h in spacings, bias and scatter are right for {len(cases)} jittered and random sets, "
         "to 1e-6."
+    )
+
+
+def _seed_biases(make: Callable[[int], np.ndarray], h_n: float, seeds: range) -> np.ndarray:
+    """The bias of rho_i/N - 1 of each seed's set, h = h_n / N, periodic."""
+    biases = []
+    for seed in seeds:
+        x = make(seed)
+        biases.append(np.mean(density(x, h_n / x.size, boundary="periodic") / x.size - 1.0))
+    return np.array(biases)
+
+
+def check_seed_bias(my_seed_bias: Callable[[Any, float, Any], Any]) -> None:
+    """Check ``my_seed_bias(make, h_n, seeds)``: the mean bias over seeds and its standard error.
+
+    ``make(seed)`` returns one particle set; each set's bias is the mean of rho_i/N - 1 at
+    h = h_n / N (periodic, ``sph.density`` allowed); the answer is the mean of those biases
+    and their standard error, std(ddof=1) / sqrt(number of seeds). Relative tolerance 1e-9.
+
+    Parameters
+    ----------
+    my_seed_bias : callable
+        The student's function of a set maker, h in spacings and the seeds.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the slip: ddof = 0, the standard deviation for the standard error, the spread
+        of the pooled particles, percent.
+    """
+    cases = [
+        ("random", lambda seed: random_positions(400, seed=seed), 1.2, range(6)),
+        ("jittered, a = 0.3", lambda seed: jittered_positions(300, 0.3, seed=seed), 2.0, range(3)),
+        ("random", lambda seed: random_positions(250, seed=seed), 3.0, range(10, 14)),
+    ]
+    for kind, make, h_n, seeds in cases:
+        shown = f"<{kind}, N = {make(0).size}>, {h_n:g}, {seeds}"
+        call = f"{my_seed_bias.__name__}({shown})"
+        got = _numbers(
+            _call(my_seed_bias, make, h_n, seeds, shown=shown),
+            2,
+            call,
+            "two numbers (the mean bias and its standard error)",
+        )
+        biases = _seed_biases(make, h_n, seeds)
+        k = biases.size
+        mean, error = float(biases.mean()), float(biases.std(ddof=1) / math.sqrt(k))
+        if not _close(got[0], mean, 1e-9):
+            slip = ""
+            if _close(got[0], 100 * mean, 1e-9):
+                slip = ": that is in percent; return fractions"
+            raise CheckFailed(
+                f"{call} gave the mean bias {got[0]:.10g}; expected {mean:.10g}{slip}"
+            )
+        if not _close(got[1], error, 1e-9):
+            errors = {
+                "you used np.std with ddof=0: the standard error over k seeds takes ddof=1": float(
+                    biases.std() / math.sqrt(k)
+                ),
+                "that is the standard deviation of the seeds' biases; the standard error divides "
+                "it by sqrt(number of seeds)": float(biases.std(ddof=1)),
+                "that is the standard error in percent; return fractions": 100 * error,
+            }
+            x = [make(seed) for seed in seeds]
+            pooled = np.concatenate(
+                [density(xs, h_n / xs.size, boundary="periodic") / xs.size - 1.0 for xs in x]
+            )
+            errors[
+                "that is the spread of all particles pooled, over sqrt(all particles): the "
+                "particles of one set are not independent, the seeds are"
+            ] = float(pooled.std(ddof=1) / math.sqrt(pooled.size))
+            slip = next((name for name, value in errors.items() if _close(got[1], value, 1e-6)), "")
+            raise CheckFailed(
+                f"{call} gave the standard error {got[1]:.10g}; expected {error:.10g}"
+                f"{': ' + slip if slip else ': std of the per-seed biases (ddof=1) / sqrt(k)'}"
+            )
+    _passed(
+        f"your mean bias and its standard error over seeds are right for {len(cases)} sets "
+        "of seeds, to 1e-9."
     )
 
 

@@ -1,4 +1,4 @@
-"""The checks of lesson 12 (the Sod shock tube): the L1 error, by hand."""
+"""The checks of lesson 13 (the Sod shock tube): the L1 error, by hand."""
 
 from __future__ import annotations
 
@@ -78,7 +78,7 @@ def _check(function: Callable[..., Any], volume: bool) -> None:
 
 
 def check_particle_l1(my_particle_l1: Callable[..., Any]) -> None:
-    """Check ``my_particle_l1(x, values, exact_values)``: equation (1) of lesson 12.
+    """Check ``my_particle_l1(x, values, exact_values)``: equation (1) of lesson 13.
 
     The mean of ``|values - exact_values|`` over the particles with ``|x| < 0.4``; one float,
     to 1e-9 relative, on the Sod tube at t = 0.2 and on a made-up field. ``l1_errors`` is
@@ -105,7 +105,7 @@ def check_particle_l1(my_particle_l1: Callable[..., Any]) -> None:
 
 
 def check_volume_l1(my_volume_l1: Callable[..., Any]) -> None:
-    """Check ``my_volume_l1(x, values, exact_values, rho, m)``: equation (2) of lesson 12.
+    """Check ``my_volume_l1(x, values, exact_values, rho, m)``: equation (2) of lesson 13.
 
     The mean of ``|values - exact_values|`` weighted by ``m / rho`` over ``|x| < 0.4``; one
     float, to 1e-9 relative. ``l1_errors`` is refused.

@@ -1,4 +1,4 @@
-"""The checks of lesson 10 (gradients and convergence): the difference-form gradient, the
+"""The checks of lesson 11 (gradients and convergence): the difference-form gradient, the
 least-squares order, and the convergence study on a lattice."""
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ __all__ = [
 
 
 def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
-    """Check ``my_gradient(x, h, A, m, rho)``: the difference form (10.2) at every particle.
+    """Check ``my_gradient(x, h, A, m, rho)``: the difference form (11.2) at every particle.
 
     Parameters
     ----------
@@ -77,7 +77,7 @@ def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
                 difference_sum(sigma / h**2 * M4.shape_derivative(np.abs(r) / h))
             ),
             "the sign is flipped: dW/dx_i has the sign of r_ij = x_i - x_j": -expected,
-            "A_i is not subtracted: that is the plain form (10.1)": gradient(
+            "A_i is not subtracted: that is the plain form (11.1)": gradient(
                 x, h, A, m=m, rho=rho, form="plain"
             ),
             "the volume is taken at i (m_i / rho_i) instead of at j": (m / rho)
@@ -93,21 +93,21 @@ def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
             "q = |x_i - x_j| / h needs the absolute value": difference_sum(
                 sigma / h**2 * M4.shape_derivative(r / h) * np.sign(r)
             ),
-            "that is the symmetric form (10.3); the exercise asks for the difference form (10.2)": (
+            "that is the symmetric form (11.3); the exercise asks for the difference form (11.2)": (
                 gradient(x, h, A, m=m, rho=rho, form="symmetric")
             ),
-            "that is the linear form (10.4), divided by D_i; the exercise asks for (10.2)": (
+            "that is the linear form (11.4), divided by D_i; the exercise asks for (11.2)": (
                 gradient(x, h, A, m=m, rho=rho, form="linear")
             ),
             "sum over the given particles only: open walls, no periodic images or ghosts": (
                 gradient(x, h, A, m=m, rho=rho, form="difference", boundary="periodic")
             ),
-            "np.gradient is a finite difference of neighbouring values, not the SPH sum (10.2)": (
+            "np.gradient is a finite difference of neighbouring values, not the SPH sum (11.2)": (
                 finite
             ),
         }
         _field_mismatch(my_gradient, call, got, expected, case, slips, "dA/dx", 1e-9)
-    _passed(f"your difference-form gradient matches equation (10.2) on {len(cases)} particle sets.")
+    _passed(f"your difference-form gradient matches equation (11.2) on {len(cases)} particle sets.")
 
 
 def check_convergence_order(my_order: Callable[[Any, Any], Any]) -> None:
@@ -177,7 +177,7 @@ def _lattice_gradient_order(
 
 
 def check_gradient_order(my_order: Callable[[Any, float], Any]) -> None:
-    """Check ``my_order(sizes, eta)``: the measured order of the gradient (10.2) on a lattice.
+    """Check ``my_order(sizes, eta)``: the measured order of the gradient (11.2) on a lattice.
 
     Parameters
     ----------

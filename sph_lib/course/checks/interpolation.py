@@ -1,8 +1,8 @@
-"""The checks of lesson 09 (SPH interpolation and its errors): the interpolant and Shepard's
+"""The checks of lesson 10 (SPH interpolation and its errors): the interpolant and Shepard's
 correction.
 
 The per-particle helpers (:func:`_field_cases`, :func:`_field_mismatch`, :func:`_field_result`)
-serve the gradient checks of lesson 10 too (:mod:`.gradients`).
+serve the gradient checks of lesson 11 too (:mod:`.gradients`).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The checks of lesson 14 (self-gravity, the Jeans instability and the cold collapse)."""
+"""The checks of lesson 16 (self-gravity, the Jeans instability and the cold collapse)."""
 
 from __future__ import annotations
 
@@ -41,7 +41,7 @@ def _box_gravity(x: np.ndarray, m: np.ndarray, G: float, L: float, half: float) 
 def check_sheet_gravity(my_sheet_gravity: Callable[[Any, Any, float, float], Any]) -> None:
     """Check ``my_sheet_gravity(x, m, G, L)``: the pull on every sheet in the periodic box [0, L).
 
-    Equation (14.4): :math:`g_i = -4 \\pi G [M(<x_i) - \\rho_0 (x_i - x_{\\rm cm}) - M/2]`,
+    Equation (16.4): :math:`g_i = -4 \\pi G [M(<x_i) - \\rho_0 (x_i - x_{\\rm cm}) - M/2]`,
     half of :math:`m_i` in :math:`M(<x_i)`, :math:`\\rho_0 = M / L`. Compared with
     ``self_gravity(x, m=m, G=G, box=(0, L))`` to 1e-9 relative (of the largest pull) on six
     sets of unequal sheets in random order. Notebook 14, exercise 1.
@@ -142,7 +142,7 @@ def _amplitude(x: np.ndarray, k: float, what: str = "cos") -> np.ndarray:
 def check_growth_fit(my_growth_rate: Callable[[Any, Any, float, Any], Any]) -> None:
     """Check ``my_growth_rate(times, x, k, window)``: gamma from the Fourier amplitude.
 
-    :math:`\\delta_k(t) = (2/N) \\sum_i \\cos k x_i(t)` (equation (14.8)) at every time
+    :math:`\\delta_k(t) = (2/N) \\sum_i \\cos k x_i(t)` (equation (16.8)) at every time
     (``x`` has shape (times, N)), then the least-squares slope of :math:`\\ln|\\delta_k|`
     against t over the times in ``window`` = (t0, t1), ends included. Compared with the
     library's fit to 1e-9 relative on four runs of a growing plus a decaying mode (so that
@@ -241,7 +241,7 @@ def _kick_drift_kick(
 def check_gravity_step(my_step: Callable[..., Any]) -> None:
     """Check ``my_step(x, v, m, G, L, dt)``: one kick-drift-kick step of sheets under gravity.
 
-    Equation (9) of lesson 14: kick with g(x) for dt/2, drift for dt (positions wrapped into
+    Equation (9) of lesson 16: kick with g(x) for dt/2, drift for dt (positions wrapped into
     [0, L)), kick with the new g for dt/2; returns (x, v). Compared with the same step built on
     ``self_gravity`` (allowed here, as is the student's own ``my_sheet_gravity``) to 1e-10
     of the largest value, on four sets of moving sheets. Notebook 14, exercise 3.

@@ -1,4 +1,4 @@
-"""The checks of lesson 08 (other kernels)."""
+"""The checks of lesson 09 (other kernels)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The checks of lesson 11 (gas dynamics and the Riemann problem)."""
+"""The checks of lesson 12 (gas dynamics and the Riemann problem)."""
 
 from __future__ import annotations
 
@@ -296,7 +296,7 @@ def check_acceleration(my_acceleration: Callable[..., Any]) -> None:
                 for slip, why in _ACCELERATION_SLIPS.items()
                 if _close(got, _acceleration(int(i), x, *args[1:], m, slip), rel_tol=1e-8)
             ),
-            "check each factor of equation (11.4) against the text",
+            "check each factor of equation (12.4) against the text",
         )
         shown, wanted = _distinct(got, expected)
         raise CheckFailed(f"{call} returned {shown}; expected {wanted}: {hint}")
@@ -386,7 +386,7 @@ def check_time_step(my_time_step: Callable[..., Any]) -> None:
                 if _close(got, _time_step(x, v, c, h, 0.3, slip))
                 and not _close(_time_step(x, v, c, h, 0.3, slip), expected)
             ),
-            "dt = C min_a h_a / v_sig,a: check v_sig,a against equation (11.8)",
+            "dt = C min_a h_a / v_sig,a: check v_sig,a against equation (12.8)",
         )
         shown, wanted = _distinct(got, expected)
         raise CheckFailed(

@@ -1,8 +1,8 @@
-"""The checks of lesson 12's capstone: the SPH step the student writes, one function at a time.
+"""The capstone's checks (lessons 14 and 15): the SPH step the student writes, a function at a time.
 
 The three functions build on each other: ``my_density`` (the summation density with the
 h-rho iteration and Omega, mirror ghosts at both walls), ``my_derivatives`` (equations (4),
-(5), (6), (7) and (8) of lesson 11 with the ghosts) and ``my_run`` (the kick-drift-kick
+(5), (6), (7) and (8) of lesson 12 with the ghosts) and ``my_run`` (the kick-drift-kick
 run, checked on the 112-particle Sod tube). Each is compared with the library's own step
 (``sph_lib.hydro``), which the student may not call.
 
@@ -36,7 +36,14 @@ from .engine import (
     _refuse_shortcuts,
 )
 
-__all__ = ["check_sph_density", "check_sph_derivatives", "check_sph_run"]
+__all__ = [
+    "check_sph_density",
+    "check_sph_derivatives",
+    "check_sph_run",
+    "check_sph_update",
+    "library_density",
+    "library_derivatives",
+]
 
 SOD = ((1.0, 0.0, 1.0), (0.125, 0.0, 0.1))
 N_LEFT = 100  # 100 + 12 particles
@@ -53,6 +60,49 @@ _FORBIDDEN = (
     "riemann.*",
 )
 _ALLOWED = ("sph.M4 (its shape and shape_derivative)",)
+
+
+def library_derivatives(
+    x: np.ndarray,
+    v: np.ndarray,
+    u: np.ndarray,
+    m: float,
+    h: np.ndarray,
+    alpha: float,
+    beta: float,
+    alpha_u: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """The library's step in the shape of the student's ``my_derivatives``.
+
+    ``(rho, h, dvdt, dudt, dt)`` from :func:`sph_lib.hydro.sph_derivatives` (which wants the
+    particles in ascending order: they are sorted for it and the results put back in the
+    order given). It stands in for a ``my_derivatives`` the student has not written yet
+    (:mod:`sph_lib.course.answers`).
+    """
+    x, v, u, h = (np.asarray(a, dtype=float) for a in (x, v, u, h))
+    order = np.argsort(x, kind="stable")
+    state = hydro.sph_derivatives(
+        x[order], v[order], u[order], m, h[order], alpha=alpha, beta=beta, alpha_u=alpha_u
+    )
+    back = np.empty_like(order)
+    back[order] = np.arange(order.size)
+    return state.rho[back], state.h[back], state.dvdt[back], state.dudt[back], float(state.dt)
+
+
+def library_density(
+    x: np.ndarray, m: float, h: np.ndarray, eta: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The library's ``(rho, h, omega)`` in the shape of the student's ``my_density``.
+
+    The density step of :func:`sph_lib.hydro.sph_derivatives` at that ``eta`` (the rates it
+    also makes are dropped), in the order of ``x`` given.
+    """
+    x, h = np.asarray(x, dtype=float), np.asarray(h, dtype=float)
+    order = np.argsort(x, kind="stable")
+    state = hydro.sph_derivatives(x[order], np.zeros_like(x), np.ones_like(x), m, h[order], eta=eta)
+    back = np.empty_like(order)
+    back[order] = np.arange(order.size)
+    return state.rho[back], state.h[back], state.omega[back]
 
 
 def _start() -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
@@ -138,7 +188,7 @@ def _density_slip(x, h, got, expected) -> str:
             "(x -> -1 - x and x -> 1 - x) to the sum"
         )
     if not off.any() and np.allclose(omega, 1.0):
-        return "Omega is 1 everywhere: Omega = 1 + (h/rho) d rho/dh, equation (11.3)"
+        return "Omega is 1 everywhere: Omega = 1 + (h/rho) d rho/dh, equation (12.3)"
     if not off.any() and np.allclose(omega, 2.0 - omega_ex, rtol=1e-8):
         return "the sign of Omega's correction is flipped: Omega = 1 + (h/rho) d rho/dh"
     if not off.any() and not np.allclose(h_got, h_ex, rtol=1e-5):
@@ -196,17 +246,17 @@ _SETTINGS = (
 )
 _TERM_HINTS = {
     "no dissipation": (
-        "the pressure terms of (11.4) and (11.5): P_a / (Omega_a rho_a^2) with F(h_a), "
+        "the pressure terms of (12.4) and (12.5): P_a / (Omega_a rho_a^2) with F(h_a), "
         "P_b / (Omega_b rho_b^2) with F(h_b), r_hat = sign(x_a - x_b), and ghosts with the "
         "opposite velocity"
     ),
     "viscosity": (
-        "the viscosity (11.6): only approaching pairs (v_ab . r_hat < 0) get "
+        "the viscosity (12.6): only approaching pairs (v_ab . r_hat < 0) get "
         "q^a = -1/2 rho_a (alpha c_a + beta |v_ab . r_hat|) v_ab . r_hat, added to P_a in both "
-        "(11.4) and (11.5)"
+        "(12.4) and (12.5)"
     ),
     "viscosity and conductivity": (
-        "the conductivity (11.7): alpha_u sqrt(|P_a - P_b| / mean rho) (u_a - u_b) times the "
+        "the conductivity (12.7): alpha_u sqrt(|P_a - P_b| / mean rho) (u_a - u_b) times the "
         "mean of F(h_a)/(Omega_a rho_a) and F(h_b)/(Omega_b rho_b), summed with m"
     ),
 }
@@ -275,7 +325,7 @@ def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
                 force_limit = 0.25 * float(np.min(np.sqrt(expected.h / np.abs(expected.dvdt))))
             hint = (
                 "dt = min(0.3 min_a h_a / v_sig,a, 0.25 min_a sqrt(h_a / |dv_a/dt|)), v_sig,a of "
-                "(11.8) over b = a and every particle or ghost within 2 h_a"
+                "(12.8) over b = a and every particle or ghost within 2 h_a"
             )
             if force_limit <= expected.dt and dt > expected.dt:
                 hint = "the force limit 0.25 sqrt(h_a / |dv_a/dt|) sets dt here: " + hint
@@ -315,6 +365,67 @@ _RUN_HINT = (
     "predict v and u at the new time (kicked value + dt/2 old rate), new rates from "
     "my_derivatives, kick again by dt/2; then dt comes from those new rates"
 )
+
+
+def check_sph_update(my_step: Callable[..., Any]) -> None:
+    """Check ``my_step(x, v, u, m, h, dvdt, dudt, dt)``: one kick-drift-kick step.
+
+    From the Sod tube at t = 0 with the library's rates and first time step, the student's
+    step must return ``(x, v, u, rho, h, dvdt, dudt, dt)`` at the end of the step, compared
+    with one step of ``run_shock_tube`` to 1e-5 of each field's largest value (the h solve's
+    path, module docstring); the next dt must be a positive number.
+
+    Parameters
+    ----------
+    my_step : callable
+        The student's step, calling their own ``my_derivatives`` for the new rates.
+
+    Raises
+    ------
+    CheckFailed
+        Naming the slip: no drift, drift before kick, the new rates unused in the last kick.
+    """
+    _refuse_shortcuts(
+        my_step,
+        _FORBIDDEN,
+        "write the kick, drift, predict and kick yourself, calling your my_derivatives",
+        (*_ALLOWED, "your my_derivatives and my_density"),
+    )
+    x0, v0, u0, m, h0 = _start()
+    rho, h, dvdt, dudt, dt = library_derivatives(x0, v0, u0, m, h0, 1.0, 2.0, 1.0)
+    call = f"{my_step.__name__}(x, v, u, m, h, dvdt, dudt, dt) at the Sod tube's t = 0"
+    result = _call(
+        my_step,
+        x0.copy(),
+        v0.copy(),
+        u0.copy(),
+        m,
+        h.copy(),
+        dvdt.copy(),
+        dudt.copy(),
+        dt,
+        shown="x, v, u, m, h, dvdt, dudt, dt",
+    )
+    parts = _arrays(my_step, result, call, x0.size, "x, v, u, rho, h, dvdt, dudt, dt")
+    x, v, u, rho = (_as_float_array(my_step, p, call, x0.shape) for p in parts[:4])
+    _number(parts[7], call, "one number, the next dt, as the eighth result")
+    library = _library_run(dt)
+    fields = (("x - x(t = 0)", x - x0, library.x - x0), ("v", v, library.v))
+    fields += (("u", u, library.u), ("rho", rho, library.rho))
+    for name, got, wanted in fields:
+        try:
+            _compare_scaled(f"{call}, {name}", got, wanted, library.x, FIRST_STEP_TOLERANCE)
+        except CheckFailed as error:
+            hint = _RUN_HINT
+            if name.startswith("x") and np.all(got == 0.0):
+                hint = "x did not move: drift with the kicked v (v + dt/2 dv/dt), not the old v"
+            elif name == "v" and np.allclose(got, v0 + dt * dvdt, rtol=1e-9, atol=0.0):
+                hint = "v got the whole step with the old rates: the last half kick takes the new"
+            raise CheckFailed(f"{error}: {hint}") from None
+    _passed(
+        "your kick-drift-kick step matches the library's first step of the Sod tube "
+        f"(x, v, u and rho to {FIRST_STEP_TOLERANCE:g})."
+    )
 
 
 def check_sph_run(my_run: Callable[..., Any]) -> None:
