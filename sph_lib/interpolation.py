@@ -145,7 +145,7 @@ def interpolate(
     box: Any = None,
     correction: str = "none",
 ) -> np.ndarray:
-    """SPH estimate of the field A: :math:`\\sum_j (m_j / \\rho_j) A_j W(x - x_j, h)` (9.2).
+    """SPH estimate of the field A: :math:`\\sum_j (m_j / \\rho_j) A_j W(x - x_j, h)` (10.2).
 
     With ``correction="shepard"`` the sum is divided by the partition of unity
     :math:`\\sum_j V_j W_{ij}` (exact for a constant field); with ``"linear"`` the weights
@@ -259,7 +259,7 @@ def gradient(
 ) -> np.ndarray:
     """Estimate dA/dx at the particles, in one of the forms (11.1) to (11.4).
 
-    ``"plain"`` differentiates (9.2) as it stands; ``"difference"`` subtracts :math:`A_i`
+    ``"plain"`` differentiates (10.2) as it stands; ``"difference"`` subtracts :math:`A_i`
     times the gradient of the partition of unity (exact for a constant field); ``"symmetric"``
     is the form of the SPH momentum equation, conservative (:math:`\\sum_i V_i (\\partial_x A)_i
     = 0` on a periodic box) only with a scalar ``h``: with one h per particle the pair terms

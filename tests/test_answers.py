@@ -13,6 +13,15 @@ ROOT = Path(__file__).resolve().parents[1]
 STEP = ROOT / "notebooks" / "14_your_sph_step.ipynb"
 
 
+def _cell(path: Path, start: str) -> str:
+    """The source of the first code cell of a notebook that starts with ``start``."""
+    cells = nbformat.read(path, as_version=4).cells
+    return next(c.source for c in cells if c.cell_type == "code" and c.source.startswith(start))
+
+
+STEP_SOURCE = _cell(STEP, "def my_density(")
+
+
 def _notebook(path: Path, *sources: str) -> Path:
     cells = [nbformat.v4.new_code_cell(source) for source in sources]
     nbformat.write(nbformat.v4.new_notebook(cells=cells), path)
@@ -25,8 +34,8 @@ def test_the_instructor_lesson_gives_its_own_functions(capsys):
     assert density.__module__ == "__main__"  # so the checks read it as the student's own
     out = capsys.readouterr().out.splitlines()
     assert out == [
-        f"my_density: yours, from {STEP.name} (the notebook as last saved)",
-        f"my_derivatives: yours, from {STEP.name} (the notebook as last saved)",
+        f"my_density: yours, from {STEP.name}, which passes its check",
+        f"my_derivatives: yours, from {STEP.name}, which passes its check",
     ]
     x = np.linspace(-0.45, 0.45, 40)
     h = np.full(40, 1.2 * 0.9 / 39)
@@ -35,17 +44,23 @@ def test_the_instructor_lesson_gives_its_own_functions(capsys):
         np.testing.assert_allclose(got, expected, rtol=1e-6)
 
 
-def test_only_imports_and_defs_run(tmp_path, capsys):
+def test_only_imports_constants_and_defs_run(tmp_path, capsys):
+    own = STEP_SOURCE.replace("np.clip(", "clip(")  # the solution, with a helper of its own
     path = _notebook(
         tmp_path / "14_x.ipynb",
-        "import numpy as np\n%matplotlib inline",
-        "def helper(r):\n    return 2 * r\n\n\nprint('an experiment')\nraise SystemExit",
-        "def my_density(x, m, h, eta):\n    return helper(x), h, np.ones_like(x)",
+        "import numpy as np\nimport sph_lib as sph\n%matplotlib inline\nLOW, HIGH = 0.8, 1.2",
+        "def clip(value, low, high):\n"
+        "    return np.minimum(np.maximum(value, LOW / 0.8 * low), high)\n\n\n"
+        "print('an experiment')\nraise SystemExit",
+        own,
         "this cell does not parse (",
+        "table = np.zeros(10**9)  # a call: not run",
     )
     (density,) = answers.from_lesson(path, "my_density")
-    assert "an experiment" not in capsys.readouterr().out
-    np.testing.assert_array_equal(density(np.arange(3.0), 1.0, 1.0, 1.2)[0], [0.0, 2.0, 4.0])
+    out = capsys.readouterr().out
+    assert "an experiment" not in out
+    assert out.startswith("my_density: yours, from 14_x.ipynb, which passes its check")
+    assert density is not library_density
 
 
 def test_a_stub_or_a_missing_function_gets_the_stand_in_and_a_note(tmp_path, capsys):
@@ -65,22 +80,50 @@ def test_a_stub_or_a_missing_function_gets_the_stand_in_and_a_note(tmp_path, cap
 def test_a_later_definition_replaces_a_stub(tmp_path, capsys):
     path = _notebook(
         tmp_path / "14_x.ipynb",
+        "import numpy as np\nimport sph_lib as sph",
         "def my_density(x, m, h, eta):\n    raise NotImplementedError",
-        "def my_density(x, m, h, eta):\n    return x, h, x",
+        STEP_SOURCE,
     )
     (density,) = answers.from_lesson(path, "my_density")
     assert density is not library_density
     assert "yours" in capsys.readouterr().out
 
 
+def test_a_wrong_function_gets_the_stand_in_and_the_check_s_sentence(tmp_path, capsys):
+    no_ghosts = STEP_SOURCE.replace("np.concatenate([x, -1 - x, 1 - x])", "x")
+    path = _notebook(
+        tmp_path / "14_x.ipynb", "import numpy as np\nimport sph_lib as sph", no_ghosts
+    )
+    (density,) = answers.from_lesson(path, "my_density")
+    assert density is library_density
+    out = capsys.readouterr().out
+    assert out.startswith("my_density: the library's stand-in (yours does not pass its check in")
+    assert "ghost" in out
+
+
+def test_a_function_of_the_student_calls_the_stand_in_of_a_stub(tmp_path, capsys):
+    """my_derivatives written, my_density still the stub: the student's rates use the stand-in."""
+    path = _notebook(
+        tmp_path / "14_x.ipynb",
+        "import numpy as np\nimport sph_lib as sph",
+        "def my_density(x, m, h, eta):\n    raise NotImplementedError",
+        _cell(STEP, "def my_derivatives("),
+    )
+    density, derivatives = answers.from_lesson(path, "my_density", "my_derivatives")
+    assert density is library_density and derivatives is not library_derivatives
+    first, second = capsys.readouterr().out.splitlines()
+    assert "stand-in (it is still the stub" in first
+    assert second == "my_derivatives: yours, from 14_x.ipynb, which passes its check"
+
+
 def test_a_missing_notebook_and_a_failing_import_are_said(tmp_path, capsys):
     (density,) = answers.from_lesson(tmp_path / "nope.ipynb", "my_density")
     assert density is library_density
     assert "nope.ipynb is not in this folder" in capsys.readouterr().out
-    path = _notebook(tmp_path / "14_x.ipynb", "import no_such_module_here")
-    (density,) = answers.from_lesson(path, "my_density")
+    path = _notebook(tmp_path / "14_x.ipynb", "import no_such_module_here", STEP_SOURCE)
+    (density,) = answers.from_lesson(path, "my_density")  # no numpy: the check says so
     assert density is library_density
-    assert "did not run (ModuleNotFoundError" in capsys.readouterr().out
+    assert "NameError" in capsys.readouterr().out
 
 
 def test_bad_names_are_refused():

@@ -83,9 +83,15 @@ def no_abs_kernel(r, h):
     return 2 / (3 * h) * w
 
 
+def reach(x, h):
+    """2h and sph_lib's allowance for round-off (lesson 03, step 4)."""
+    return 2 * h + 8 * np.finfo(float).eps * (2 * h + np.max(np.abs(x)))
+
+
 def loop_neighbours(x, x0, h):
     """Exercise 1 of lesson 03, with the round-off tolerance of step 4."""
-    return [j for j in range(len(x)) if abs(x[j] - x0) <= 2 * h * (1 + 1e-12)]
+    limit = reach(x, h)
+    return [j for j in range(len(x)) if abs(x[j] - x0) <= limit]
 
 
 RIGHT = {
@@ -212,7 +218,7 @@ def test_neighbours_must_be_ascending_and_each_once(capsys):
     with pytest.raises(CheckFailed, match=r"lists particle \d+ more than once"):
         checks.check_neighbours(lambda x, x0, h: found(x, x0, h) * 2)
     with pytest.raises(CheckFailed, match=r"returned a True/False mask, one per particle"):
-        checks.check_neighbours(lambda x, x0, h: np.abs(x - x0) <= 2 * h * (1 + 1e-12))
+        checks.check_neighbours(lambda x, x0, h: np.abs(x - x0) <= reach(x, h))
     checks.check_neighbours(lambda x, x0, h: np.array(found(x, x0, h)))  # an array is fine
     checks.check_neighbours(lambda x, x0, h: tuple(found(x, x0, h)))
     assert capsys.readouterr().out.count("Correct: ") == 2
@@ -615,7 +621,11 @@ def test_neighbour_tolerances_and_indices():
     with pytest.raises(CheckFailed, match=r"returned 1-based indices"):
         checks.check_neighbours(lambda x, x0, h: [j + 1 for j in loop_neighbours(x, x0, h)])
     # vectorised numpy is as good as the loop the text asks for
-    checks.check_neighbours(lambda x, x0, h: np.flatnonzero(np.abs(x - x0) <= 2 * h * (1 + 1e-12)))
+    checks.check_neighbours(lambda x, x0, h: np.flatnonzero(np.abs(x - x0) <= reach(x, h)))
+    # a tolerance relative to 2h alone misses the neighbour at 2h of a 200 000-particle lattice,
+    # where the round-off of x_j - x0 is eps |x|, several 1e-12 of 2h
+    with pytest.raises(CheckFailed, match=r"<200000 positions>.*too small on a large lattice"):
+        checks.check_neighbours(loose(1 + 1e-12))
 
 
 def test_lattice_count_floats_grammar_and_no_answer_given():
@@ -678,6 +688,9 @@ def test_density_field_slips():
         checks.check_density_field(lambda x, h, at: hand_field(x, h, at)[:, None])
     with pytest.raises(CheckFailed, match=r"off at 40 points: that is the sum with W\(r, 2h\)"):
         checks.check_density_field(lambda x, h, at: hand_field(x, 2 * h, at))
+    # sorting the points inside the function gives the right values in the wrong order
+    with pytest.raises(CheckFailed, match=r"at is not sorted here: return one value per point"):
+        checks.check_density_field(lambda x, h, at: hand_field(x, h, np.sort(at)))
 
 
 def test_matched_eta_needs_the_widths_of_any_kernel():

@@ -154,7 +154,7 @@ def without_self(x, h, A, m, rho):
 @pytest.mark.parametrize(
     ("wrong", "hint"),
     [
-        (student_interpolate, r"that is the plain interpolant \(9\.2\)"),
+        (student_interpolate, r"that is the plain interpolant \(10\.2\)"),
         (
             lambda x, h, A, m, rho: (
                 student_interpolate(x, h, A, m, rho) / (pair_matrices(x, h)[0] @ m)

@@ -106,6 +106,25 @@ def student(slip=""):
     return my_density, my_derivatives, my_run
 
 
+def student_step(my_derivatives, slip=""):
+    """Lesson 15's my_step, calling the my_derivatives given, or with one named slip."""
+
+    def my_step(x, v, u, m, h, dvdt, dudt, dt):
+        if slip == "old rates":
+            v_new, u_new = v + dt * dvdt, u + dt * dudt
+            x = x + dt * (v + 0.5 * dt * dvdt)
+            rho, h, dvdt, dudt, dt_next = my_derivatives(x, v_new, u_new, m, h, 1.0, 2.0, 1.0)
+            return x, v_new, u_new, rho, h, dvdt, dudt, dt_next
+        v_half, u_half = v + 0.5 * dt * dvdt, u + 0.5 * dt * dudt
+        x = x + (dt * v if slip == "drift with old v" else dt * v_half)
+        v_pred, u_pred = v_half + 0.5 * dt * dvdt, u_half + 0.5 * dt * dudt
+        rho, h, dvdt, dudt, dt_next = my_derivatives(x, v_pred, u_pred, m, h, 1.0, 2.0, 1.0)
+        v, u = v_half + 0.5 * dt * dvdt, u_half + 0.5 * dt * dudt
+        return x, v, u, rho, h, dvdt, dudt, dt_next
+
+    return my_step
+
+
 def sod_start():
     """The Sod tube at t = 0 as the exercise builds it: 100 + 12 particles, h = 1.2 spacings."""
     dx_l, dx_r = 0.5 / 100, 0.5 / 12
@@ -193,3 +212,32 @@ def test_the_library_step_is_refused():
 
     with pytest.raises(CheckFailed, match=r"uses hydro\.run_shock_tube"):
         checks.check_sph_run(my_run)
+
+
+def test_a_correct_step_passes_and_names_a_stand_in(capsys):
+    checks.check_sph_update(student_step(correct()[1]))
+    assert capsys.readouterr().out == (
+        "Correct: your kick-drift-kick step matches the library's first step of the Sod tube "
+        "(x, v, u and rho to 1e-08).\n"
+    )
+    from sph_lib.course.checks.sph_step import library_derivatives
+
+    checks.check_sph_update(student_step(library_derivatives))
+    assert "with the library's stand-in for my_derivatives" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("slip", "sentence"),
+    [
+        ("drift with old v", "x did not move|drift with the kicked v|each step is"),
+        ("old rates", "the last half kick takes the new"),
+    ],
+)
+def test_step_slips_are_named(slip, sentence):
+    with pytest.raises(CheckFailed, match=sentence):
+        checks.check_sph_update(student_step(correct()[1], slip))
+
+
+def test_a_missing_force_limit_is_named():
+    with pytest.raises(CheckFailed, match=r"ten times the left pressure gave dt = .*force limit"):
+        checks.check_sph_derivatives(student("no force limit")[1])

@@ -14,19 +14,30 @@ later lesson's own exercise can still be done and graded.
 from __future__ import annotations
 
 import ast
+import contextlib
+import io
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import nbformat
 
-from .checks.sph_step import library_density, library_derivatives
+from .checks.sph_step import (
+    check_sph_density,
+    check_sph_derivatives,
+    library_density,
+    library_derivatives,
+)
 
-__all__ = ["STAND_INS", "from_lesson"]
+__all__ = ["CHECKS", "STAND_INS", "from_lesson"]
 
 STAND_INS: dict[str, Callable[..., Any]] = {
     "my_density": library_density,
     "my_derivatives": library_derivatives,
+}
+CHECKS: dict[str, Callable[[Callable[..., Any]], None]] = {
+    "my_density": check_sph_density,
+    "my_derivatives": check_sph_derivatives,
 }
 
 
@@ -41,9 +52,16 @@ def _is_stub(function: ast.FunctionDef) -> bool:
     return isinstance(raised, ast.Name) and raised.id == "NotImplementedError"
 
 
-def _definitions(notebook: nbformat.NotebookNode) -> tuple[ast.Module, set[str]]:
-    """The imports and top-level ``def``s of every code cell, and the names of the stubs."""
-    kept: list[ast.stmt] = []
+def _is_plain_constant(statement: ast.stmt) -> bool:
+    """An assignment without calls (``GAMMA = 1.4``, ``LEFT = (1.0, 0.0, 1.0)``): no effects."""
+    if not isinstance(statement, ast.Assign | ast.AnnAssign) or statement.value is None:
+        return False
+    return not any(isinstance(node, ast.Call) for node in ast.walk(statement.value))
+
+
+def _definitions(notebook: nbformat.NotebookNode) -> tuple[list[ast.Module], set[str]]:
+    """The imports, plain constants and top-level ``def``s of every code cell, and the stubs."""
+    kept: list[ast.Module] = []
     stubs: set[str] = set()
     for cell in notebook.cells:
         if cell.cell_type != "code":
@@ -55,19 +73,37 @@ def _definitions(notebook: nbformat.NotebookNode) -> tuple[ast.Module, set[str]]
         except SyntaxError:
             continue  # a cell that does not parse defines nothing usable; its lesson says so
         for statement in tree.body:
-            if isinstance(statement, ast.Import | ast.ImportFrom):
-                kept.append(statement)
-            elif isinstance(statement, ast.FunctionDef):
-                kept.append(statement)
+            if isinstance(statement, ast.FunctionDef):
                 if _is_stub(statement):
                     stubs.add(statement.name)
                 else:
                     stubs.discard(statement.name)
-    return ast.Module(body=kept, type_ignores=[]), stubs
+            elif not (
+                isinstance(statement, ast.Import | ast.ImportFrom) or _is_plain_constant(statement)
+            ):
+                continue
+            kept.append(ast.Module(body=[statement], type_ignores=[]))
+    return kept, stubs
+
+
+def _check_quietly(name: str, function: Callable[..., Any]) -> str:
+    """'' if ``function`` passes its own lesson's check, else the check's first sentence."""
+    quiet = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(quiet), contextlib.redirect_stderr(quiet):
+            CHECKS[name](function)
+    except Exception as error:  # a wrong answer can fail in any way: say how, one line
+        return str(error).splitlines()[0] if str(error) else type(error).__name__
+    return ""
 
 
 def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], ...]:
     """The functions ``names`` as defined in an earlier lesson's saved notebook.
+
+    Each function the notebook defines is run through its own check (quietly); one that is
+    missing, still the stub, or fails its check is replaced by the library's stand-in, in
+    the namespace of the notebook's functions too, so that a function of the student's that
+    calls it calls the stand-in. One line is printed per function saying which it is and why.
 
     Parameters
     ----------
@@ -80,8 +116,7 @@ def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], 
     -------
     tuple of callable
         The functions, in the order of ``names``: the student's own where the notebook defines
-        it (and it is not the stub), else the library's stand-in. One line is printed per
-        function saying which it is.
+        it, it is not the stub and it passes its check, else the library's stand-in.
 
     Raises
     ------
@@ -98,32 +133,33 @@ def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], 
     path = Path(notebook)
     namespace: dict[str, Any] = {"__name__": "__main__"}
     stubs: set[str] = set()
-    problem = ""
-    if not path.is_file():
-        problem = f"{path.name} is not in this folder"
-    else:
-        module, stubs = _definitions(nbformat.read(path, as_version=4))
-        try:
-            exec(compile(module, str(path), "exec"), namespace)  # the student's own defs
-        except Exception as error:  # an import of the student's that fails here
-            problem = f"its definitions did not run ({type(error).__name__}: {error})"
-            namespace = {}
-    found = []
-    for name in names:
+    missing_file = not path.is_file()
+    if not missing_file:
+        statements, stubs = _definitions(nbformat.read(path, as_version=4))
+        for statement in statements:
+            try:
+                exec(compile(statement, str(path), "exec"), namespace)  # the student's own code
+            except Exception:  # an import or a constant that fails here: the check says so
+                continue
+    for name in STAND_INS:  # in the order they build on each other
         own = namespace.get(name)
-        if callable(own) and name not in stubs:
-            print(f"{name}: yours, from {path.name} (the notebook as last saved)")
-            found.append(own)
-            continue
-        if problem:
-            why = problem
+        if missing_file:
+            why = f"{path.name} is not in this folder"
         elif name in stubs:
             why = f"it is still the stub in {path.name}"
-        else:
+        elif not callable(own):
             why = f"{path.name} has no {name}"
-        print(
-            f"{name}: the library's stand-in ({why}); to use yours, write it in {path.name}, "
-            "save that notebook and run this cell again"
-        )
-        found.append(STAND_INS[name])
-    return tuple(found)
+        else:
+            failed = _check_quietly(name, own)
+            if not failed:
+                if name in names:
+                    print(f"{name}: yours, from {path.name}, which passes its check")
+                continue
+            why = f"yours does not pass its check in {path.name} yet: {failed}"
+        namespace[name] = STAND_INS[name]
+        if name in names:
+            print(
+                f"{name}: the library's stand-in ({why}); to use yours, finish it in "
+                f"{path.name}, save that notebook and run this cell again"
+            )
+    return tuple(namespace[name] for name in names)

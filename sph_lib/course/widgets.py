@@ -437,7 +437,7 @@ def density_explorer(
     Sliders for n and eta. The optional controls appear when given a starting value: an edge
     ``treatment`` selector (open, mirror or periodic ghosts, Shepard with one-pass or lattice
     volumes; notebook 06), a ``jitter`` slider for disordered particles (notebook 07) and a
-    ``kernel`` selector (notebook 08).
+    ``kernel`` selector (notebook 09).
 
     Parameters
     ----------
@@ -634,10 +634,10 @@ FIELDS: dict[str, tuple[Callable[[np.ndarray], np.ndarray], Callable[[np.ndarray
 def interpolation_explorer(
     n: int = 50, eta: float = 1.2, field: str = "sine", form: str = "difference"
 ) -> Explorer:
-    """A field, its SPH interpolant and its SPH gradient in one of four forms (notebooks 09 and 10).
+    """A field, its SPH interpolant and its SPH gradient in one of four forms (notebooks 10 and 11).
 
     Particles on the lattice ``uniform_positions(n)``, mass 1/n and the known volumes 1/n
-    (rho = 1), open walls; h = eta / n. Top: A and equation (9.2); bottom: dA/dx and the
+    (rho = 1), open walls; h = eta / n. Top: A and equation (10.2); bottom: dA/dx and the
     gradient form chosen, equations (11.1) to (11.4). The status line gives the largest gradient
     error inside (more than 2h from a wall) and at the first particle.
 
@@ -683,7 +683,7 @@ def interpolation_explorer(
     grid = np.linspace(0.0, 1.0, 801)
     (exact,) = top.plot([], [], color="0.2", lw=1.6, label="A(x), exact")
     (estimate,) = top.plot(
-        [], [], color=OKABE_ITO[1], marker="o", ms=4, lw=0, label="SPH interpolant (9.2)"
+        [], [], color=OKABE_ITO[1], marker="o", ms=4, lw=0, label="SPH interpolant (10.2)"
     )
     (slope,) = bottom.plot([], [], color="0.2", lw=1.6, label="dA/dx, exact")
     (slope_estimate,) = bottom.plot(

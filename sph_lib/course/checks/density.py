@@ -141,12 +141,12 @@ def check_density_field(my_density_field: Callable[[Any, float, Any], Any]) -> N
         ("sph.cubic_spline", "sph.M4", "sph.find_neighbours", "sph.smoothing_length"),
     )
     rng = np.random.default_rng(13)
-    for _ in range(6):
+    for trial in range(6):
         x = _random_positions(rng, int(rng.integers(2, 60)))
         h = smoothing_length(x, float(rng.uniform(0.8, 3)))
         at = np.sort(rng.uniform(-0.1, 1.1, 40))
         at[rng.choice(40, size=min(4, x.size), replace=False)] = x[: min(4, x.size)]
-        at = np.sort(at)
+        at = np.sort(at) if trial % 2 == 0 else rng.permutation(at)  # half of them unsorted
         call = f"{my_density_field.__name__}(<{x.size} positions>, {h:.6g}, <{at.size} points>)"
         result = _call(
             my_density_field, x.copy(), h, at.copy(), shown=call[call.index("(") + 1 : -1]
@@ -167,6 +167,14 @@ def check_density_field(my_density_field: Callable[[Any, float, Any], Any]) -> N
             raise CheckFailed(
                 f"{call}: at x = {at[k]:.6g}, where a particle sits, the particle itself is left "
                 "out: a particle on the evaluation point counts too (r = 0, W(0))"
+            )
+        order = np.argsort(at, kind="stable")
+        if not np.allclose(got, expected, rtol=1e-9, atol=1e-12) and np.allclose(
+            got, expected[order], rtol=1e-9, atol=1e-12
+        ):
+            raise CheckFailed(
+                f"{call} gives the right values in the order of sorted points, but at is not "
+                "sorted here: return one value per point of at, in the order given"
             )
         _compare(call, got, expected, at, "x")
     _passed("your density field matches equation (1) at 240 points, inside and outside (0, 1).")

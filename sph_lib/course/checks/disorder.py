@@ -299,7 +299,7 @@ def _newton_one(
     max_steps: int = 100,
     clamp: bool = True,
 ) -> tuple[float, int]:
-    """The loop of 07's exercise 3, or one with a slip: h_i and the steps made.
+    """The loop of 08's exercise 2, or one with a slip: h_i and the steps made.
 
     ``update`` is "newton" (the exercise), "flipped" (d rho/dh with the wrong sign) or
     "fixed" (the fixed-point update h <- eta / rho, no f'); ``self_term=False`` leaves j = i

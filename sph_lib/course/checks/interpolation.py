@@ -133,7 +133,7 @@ def _field_result(call: str, function: Callable[..., Any], result: Any, n: int) 
 
 
 def check_interpolant(my_interpolate: Callable[..., Any]) -> None:
-    """Check ``my_interpolate(x, h, A, m=m, rho=rho)``: equation (9.2) at every particle.
+    """Check ``my_interpolate(x, h, A, m=m, rho=rho)``: equation (10.2) at every particle.
 
     Parameters
     ----------
@@ -178,11 +178,11 @@ def check_interpolant(my_interpolate: Callable[..., Any]) -> None:
             ),
         }
         _field_mismatch(my_interpolate, call, got, expected, case, slips, "your result", 1e-12)
-    _passed(f"your interpolant matches equation (9.2) on {len(cases)} particle sets.")
+    _passed(f"your interpolant matches equation (10.2) on {len(cases)} particle sets.")
 
 
 def check_shepard_interpolant(my_shepard: Callable[..., Any]) -> None:
-    """Check ``my_shepard(x, h, A, m, rho)``: Shepard's correction (9.5) at every particle.
+    """Check ``my_shepard(x, h, A, m, rho)``: Shepard's correction (10.5) at every particle.
 
     Parameters
     ----------
@@ -217,7 +217,7 @@ def check_shepard_interpolant(my_shepard: Callable[..., Any]) -> None:
         with np.errstate(divide="ignore", invalid="ignore"):  # a particle alone in its kernel
             no_self = (plain - self_term * A) / (unity - self_term)
         slips = {
-            "that is the plain interpolant (9.2): divide it by the zeroth moment "
+            "that is the plain interpolant (10.2): divide it by the zeroth moment "
             "sum_j (m_j / rho_j) W_ij": plain,
             "the denominator is the density sum sum_j m_j W_ij; it needs the volumes, "
             "sum_j (m_j / rho_j) W_ij": plain / density(x, h, m=m),
@@ -234,5 +234,5 @@ def check_shepard_interpolant(my_shepard: Callable[..., Any]) -> None:
         }
         _field_mismatch(my_shepard, call, got, expected, case, slips, "your result", 1e-12)
     _passed(
-        f"your Shepard-corrected interpolant matches equation (9.5) on {len(cases)} particle sets."
+        f"your Shepard-corrected interpolant matches equation (10.5) on {len(cases)} particle sets."
     )

@@ -30,10 +30,12 @@ def _lattice_cases() -> list[tuple[np.ndarray, float, int]]:
     """Lattices at integer eta where a neighbour sits at exactly 2h (positions, h, centre).
 
     With n = 64 the computed distance equals the computed 2h exactly (only a strict ``<`` drops
-    it); for the others round-off puts it a hair beyond 2h (a plain ``<=`` drops it too).
+    it); for the others round-off puts it a hair beyond 2h (a plain ``<=`` drops it too). At
+    n = 200 000 the round-off of x_j - x0 (about eps |x|) is several 1e-12 of 2h, so a
+    tolerance relative to 2h alone fails there; the library's 8 eps (2h + max|x|) does not.
     """
     cases = []
-    for n, eta in ((64, 1.0), (64, 2.0), (20, 1.0), (50, 2.0), (100, 3.0)):
+    for n, eta in ((64, 1.0), (64, 2.0), (20, 1.0), (50, 2.0), (100, 3.0), (200_000, 1.0)):
         x = uniform_positions(n)
         cases += [(x, smoothing_length(x, eta), i) for i in (n // 2, n // 3)]
     return cases
@@ -138,8 +140,9 @@ def check_neighbours(my_neighbours: Callable[[Any, float, float], Any]) -> None:
                     if distance[j] <= 2 * h
                     else f"it lies at 2h up to round-off (|r| computes as "
                     f"{float(distance[j])!r}, 2h as {float(2 * h)!r}), so a plain <= drops it by "
-                    "chance: allow a relative tolerance, about 1e-12 (up to 1e-9 passes), as in "
-                    "step 4"
+                    "chance: allow for round-off as sph_lib does (step 4), 8 eps (2h + max|x|); a "
+                    "tolerance relative to 2h alone is too small on a large lattice, where the "
+                    "round-off of x_j - x0 grows with |x|"
                 )
                 raise CheckFailed(
                     f"{call} misses particle {j}, a lattice neighbour at exactly 2h "
@@ -154,8 +157,8 @@ def check_neighbours(my_neighbours: Callable[[Any, float, float], Any]) -> None:
                 raise CheckFailed(
                     f"{call} includes particle {j} at |r| = 2h (1 + "
                     f"{distance[j] / (2 * h) - 1:.1g}), beyond 2h: a round-off tolerance must be "
-                    "tiny, about 1e-12 relative (1e-9 at most), not a tolerance that takes in "
-                    "real particles"
+                    "tiny, sph_lib's 8 eps (2h + max|x|) (1e-9 of 2h at most), not a tolerance "
+                    "that takes in real particles"
                 )
             where = (
                 f"at |r| = {distance[j]:.6g} > 2h = {2 * h:.6g}"

@@ -33,6 +33,7 @@ from .engine import (
     _integer,
     _number,
     _passed,
+    _references,
     _refuse_shortcuts,
 )
 
@@ -262,6 +263,21 @@ _TERM_HINTS = {
 }
 
 
+def _compare_dt(call: str, dt: float, expected: hydro.SPHState) -> None:
+    """The student's dt against the library's, naming the force limit when it sets dt."""
+    if np.isclose(dt, expected.dt, rtol=TOLERANCE):
+        return
+    with np.errstate(divide="ignore"):
+        force_limit = 0.25 * float(np.min(np.sqrt(expected.h / np.abs(expected.dvdt))))
+    hint = (
+        "dt = min(0.3 min_a h_a / v_sig,a, 0.25 min_a sqrt(h_a / |dv_a/dt|)), v_sig,a of "
+        "(12.8) over b = a and every particle or ghost within 2 h_a"
+    )
+    if force_limit <= expected.dt and dt > expected.dt:
+        hint = "the force limit 0.25 sqrt(h_a / |dv_a/dt|) sets dt here and is missing: " + hint
+    raise CheckFailed(f"{call} gave dt = {dt:.10g}; expected {expected.dt:.10g}: {hint}")
+
+
 def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
     """Check ``my_derivatives(x, v, u, m, h, alpha, beta, alpha_u)``: (rho, h, dvdt, dudt, dt).
 
@@ -320,20 +336,22 @@ def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
                             "particle's rho, h, Omega, u and P, and the opposite velocity"
                         )
                 raise CheckFailed(f"{error}: {hint}") from None
-        if not np.isclose(dt, expected.dt, rtol=TOLERANCE):
-            with np.errstate(divide="ignore"):
-                force_limit = 0.25 * float(np.min(np.sqrt(expected.h / np.abs(expected.dvdt))))
-            hint = (
-                "dt = min(0.3 min_a h_a / v_sig,a, 0.25 min_a sqrt(h_a / |dv_a/dt|)), v_sig,a of "
-                "(12.8) over b = a and every particle or ghost within 2 h_a"
-            )
-            if force_limit <= expected.dt and dt > expected.dt:
-                hint = "the force limit 0.25 sqrt(h_a / |dv_a/dt|) sets dt here: " + hint
-            raise CheckFailed(f"{call} gave dt = {dt:.10g}; expected {expected.dt:.10g}: {hint}")
+        _compare_dt(call, dt, expected)
         previous = expected
+    # a tube where the force limit sets dt: the Sod tube's start with ten times the left pressure
+    x, v, u, m, h = _near_converged(_start())
+    u = np.where(x < 0, 10 * u, u)
+    expected = hydro.sph_derivatives(x, v, u, m, h)
+    shown = "x, v, u, m, h, alpha=1, beta=2, alpha_u=1"
+    call = f"{my_derivatives.__name__}({shown}) on the Sod tube with ten times the left pressure"
+    result = _call(
+        my_derivatives, x.copy(), v.copy(), u.copy(), m, h.copy(), 1.0, 2.0, 1.0, shown=shown
+    )
+    parts = _arrays(my_derivatives, result, call, x.size, "rho, h, dvdt, dudt, dt")
+    _compare_dt(call, _number(parts[4], call, "one number, dt, as the fifth result"), expected)
     _passed(
         "your dv/dt, du/dt and dt match the library's on a moving tube with ghosts, with and "
-        "without viscosity and conductivity."
+        "without viscosity and conductivity, and dt where the force limit sets it."
     )
 
 
@@ -367,13 +385,31 @@ _RUN_HINT = (
 )
 
 
+def _stand_in_note(function: Callable[..., Any]) -> str:
+    """' (with the library's stand-in for ...)' when the function calls one, else ''."""
+    used = sorted(
+        {
+            text
+            for text, value, _ in _references(function)
+            if value is library_density or value is library_derivatives
+        }
+    )
+    if not used:
+        return ""
+    return (
+        f" (with the library's stand-in for {' and '.join(used)}, not your own: finish "
+        "lesson 14 to run a code that is all yours)"
+    )
+
+
 def check_sph_update(my_step: Callable[..., Any]) -> None:
     """Check ``my_step(x, v, u, m, h, dvdt, dudt, dt)``: one kick-drift-kick step.
 
     From the Sod tube at t = 0 with the library's rates and first time step, the student's
     step must return ``(x, v, u, rho, h, dvdt, dudt, dt)`` at the end of the step, compared
-    with one step of ``run_shock_tube`` to 1e-5 of each field's largest value (the h solve's
-    path, module docstring); the next dt must be a positive number.
+    with one step of ``run_shock_tube`` to 1e-8 of each field's largest value (the
+    step starts from the library's converged h, so a correct step agrees to round-off); the
+    next dt must be a number.
 
     Parameters
     ----------
@@ -414,7 +450,7 @@ def check_sph_update(my_step: Callable[..., Any]) -> None:
     fields += (("u", u, library.u), ("rho", rho, library.rho))
     for name, got, wanted in fields:
         try:
-            _compare_scaled(f"{call}, {name}", got, wanted, library.x, FIRST_STEP_TOLERANCE)
+            _compare_scaled(f"{call}, {name}", got, wanted, library.x, TOLERANCE)
         except CheckFailed as error:
             hint = _RUN_HINT
             if name.startswith("x") and np.all(got == 0.0):
@@ -424,7 +460,7 @@ def check_sph_update(my_step: Callable[..., Any]) -> None:
             raise CheckFailed(f"{error}: {hint}") from None
     _passed(
         "your kick-drift-kick step matches the library's first step of the Sod tube "
-        f"(x, v, u and rho to {FIRST_STEP_TOLERANCE:g})."
+        f"(x, v, u and rho to {TOLERANCE:g}){_stand_in_note(my_step)}."
     )
 
 
@@ -496,5 +532,5 @@ def check_sph_run(my_run: Callable[..., Any]) -> None:
         f"particles, to {RUN_TOLERANCE:g}). Your L1 errors against the exact solution over "
         f"-0.4 < x < 0.4 ({int(inside.sum())} particles): "
         + ", ".join(f"{k} {mine[k]:.5f} (library {theirs[k]:.5f})" for k in mine)
-        + "."
+        + f"{_stand_in_note(my_run)}."
     )
