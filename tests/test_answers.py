@@ -144,3 +144,12 @@ def test_the_stand_ins_keep_the_order_given():
     for got, expected in zip(shuffled[:4], sorted_run[:4], strict=True):
         np.testing.assert_array_equal(got, expected[order])
     assert shuffled[4] == sorted_run[4]
+
+
+def test_a_cell_that_does_not_parse_is_named(tmp_path, capsys):
+    broken = "def my_density(x, m, h, eta):\n    return x h"
+    path = _notebook(tmp_path / "14_x.ipynb", "import numpy as np", broken)
+    (density,) = answers.from_lesson(path, "my_density")
+    assert density is library_density
+    out = capsys.readouterr().out
+    assert "its cell in 14_x.ipynb does not run, a SyntaxError at line 2 of its cell" in out

@@ -237,6 +237,10 @@ def test_drho_dh_names_the_slip(answer, message):
             lambda x, i, eta: (adaptive_h(x, i, eta)[0], adaptive_h(x, i, eta)[1] + 5),
             r"h_i is right, so the count is off: count each update once",
         ),
+        (
+            lambda x, i, eta: (adaptive_h(x, i, eta)[0], 4 * adaptive_h(x, i, eta)[1] + 10),
+            r"h_i is right but found slowly, so f' is off",
+        ),
         (lambda x, i, eta: fixed_point_h(x, i, eta), r"the fixed-point update h <- eta/rho"),
         (lambda x, i, eta: adaptive_h(x, i, eta, steps=1), r"that is h after one Newton step"),
         (

@@ -96,6 +96,14 @@ def test_growth_fit_slips_are_named():
     _fails(checks.check_growth_fit, lambda t, x, k, w: 1 / growth_rate(t, x, k, w), "1/gamma")
     _fails(checks.check_growth_fit, shortcut, "fit_growth_rate")
 
+    def no_abs(times, x, k, window):
+        delta = 2 / x.shape[1] * np.cos(k * x).sum(axis=1)
+        inside = (times >= window[0]) & (times <= window[1])
+        with np.errstate(invalid="ignore"):
+            return np.polyfit(times[inside], np.log(delta[inside]), 1)[0]
+
+    _fails(checks.check_growth_fit, no_abs, "its absolute value")
+
 
 def test_gravity_step_slips_are_named():
     def drift_first(x, v, m, G, L, dt):

@@ -59,10 +59,14 @@ def _is_plain_constant(statement: ast.stmt) -> bool:
     return not any(isinstance(node, ast.Call) for node in ast.walk(statement.value))
 
 
-def _definitions(notebook: nbformat.NotebookNode) -> tuple[list[ast.Module], set[str]]:
-    """The imports, plain constants and top-level ``def``s of every code cell, and the stubs."""
+def _definitions(
+    notebook: nbformat.NotebookNode,
+) -> tuple[list[ast.Module], set[str], dict[str, str]]:
+    """The imports, plain constants and top-level ``def``s of every code cell, the stubs, and
+    for a function whose cell does not parse, the syntax error."""
     kept: list[ast.Module] = []
     stubs: set[str] = set()
+    unparsed: dict[str, str] = {}
     for cell in notebook.cells:
         if cell.cell_type != "code":
             continue
@@ -70,8 +74,11 @@ def _definitions(notebook: nbformat.NotebookNode) -> tuple[list[ast.Module], set
         lines = [line for line in lines if not line.lstrip().startswith(("%", "!"))]  # magics
         try:
             tree = ast.parse("\n".join(lines))
-        except SyntaxError:
-            continue  # a cell that does not parse defines nothing usable; its lesson says so
+        except SyntaxError as error:  # nothing in it runs: say so for the functions it holds
+            for name in STAND_INS:
+                if f"def {name}(" in cell.source:
+                    unparsed[name] = f"line {error.lineno} of its cell: {error.msg}"
+            continue
         for statement in tree.body:
             if isinstance(statement, ast.FunctionDef):
                 if _is_stub(statement):
@@ -83,7 +90,7 @@ def _definitions(notebook: nbformat.NotebookNode) -> tuple[list[ast.Module], set
             ):
                 continue
             kept.append(ast.Module(body=[statement], type_ignores=[]))
-    return kept, stubs
+    return kept, stubs, unparsed
 
 
 def _check_quietly(name: str, function: Callable[..., Any]) -> str:
@@ -133,9 +140,10 @@ def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], 
     path = Path(notebook)
     namespace: dict[str, Any] = {"__name__": "__main__"}
     stubs: set[str] = set()
+    unparsed: dict[str, str] = {}
     missing_file = not path.is_file()
     if not missing_file:
-        statements, stubs = _definitions(nbformat.read(path, as_version=4))
+        statements, stubs, unparsed = _definitions(nbformat.read(path, as_version=4))
         for statement in statements:
             try:
                 exec(compile(statement, str(path), "exec"), namespace)  # the student's own code
@@ -147,6 +155,8 @@ def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], 
             why = f"{path.name} is not in this folder"
         elif name in stubs:
             why = f"it is still the stub in {path.name}"
+        elif not callable(own) and name in unparsed:
+            why = f"its cell in {path.name} does not run, a SyntaxError at {unparsed[name]}"
         elif not callable(own):
             why = f"{path.name} has no {name}"
         else:

@@ -453,6 +453,11 @@ def check_adaptive_h(my_adaptive_h: Callable[[Any, int, float], Any]) -> None:
                     "that is the count of the fixed-point update h <- eta/rho (no f'); "
                     "Newton-Raphson divides f by f' = d rho/dh + eta/h^2"
                 )
+            elif steps > 3 * newton_steps + 2:
+                slip = (
+                    "h_i is right but found slowly, so f' is off: f' = d rho/dh + eta/h^2, and "
+                    "d rho/dh has two terms (the prefactor 2/(3h) depends on h too)"
+                )
             else:
                 slip = (
                     "h_i is right, so the count is off: count each update once, the last small "

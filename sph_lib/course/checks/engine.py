@@ -436,8 +436,8 @@ def _compare(
         raise CheckFailed(
             f"{call}: at {label} = {at[k]:.6g} got {shown}; expected {wanted}, off by "
             f"{got[k] - expected[k]:+.3g} (the largest difference; {count} of {got.size} "
-            f"value{'s' if got.size != 1 else ''} outside the tolerance, {rtol:g} "
-            f"relative){hint}"
+            f"value{'s' if got.size != 1 else ''} outside the tolerance, "
+            f"{f'{rtol:g} relative' if rtol else f'{atol:g} absolute'}){hint}"
         )
 
 

@@ -130,6 +130,7 @@ def _mode_history(seed: int) -> tuple[np.ndarray, np.ndarray, float, tuple[float
     q = (np.arange(n) + 0.5) * L / n
     amplitude = 1e-4 * (0.5 * np.exp(gamma * times) + 0.5 * np.exp(-gamma * times))
     amplitude = amplitude * (1 + 0.02 * np.sin(7.0 * times))  # not a pure exponential
+    amplitude = -amplitude if seed % 2 else amplitude  # a mode started with A < 0: delta_k < 0
     x = q[None, :] - (amplitude[:, None] / k) * np.sin(k * q)[None, :]
     return times, rng.permutation(x.T).T, k, (1.0 / gamma, 4.0 / gamma), gamma
 
@@ -146,7 +147,8 @@ def check_growth_fit(my_growth_rate: Callable[[Any, Any, float, Any], Any]) -> N
     (``x`` has shape (times, N)), then the least-squares slope of :math:`\\ln|\\delta_k|`
     against t over the times in ``window`` = (t0, t1), ends included. Compared with the
     library's fit to 1e-9 relative on four runs of a growing plus a decaying mode (so that
-    a fit over the wrong window is off). Notebook 14, exercise 2.
+    a fit over the wrong window is off), two of them started with A < 0 (delta_k < 0, so
+    that ln without the absolute value fails). Notebook 14, exercise 2.
 
     Parameters
     ----------
@@ -202,8 +204,9 @@ def check_growth_fit(my_growth_rate: Callable[[Any, Any, float, Any], Any]) -> N
                 raise CheckFailed(f"{call}: {why}")
         if not math.isfinite(got):
             raise CheckFailed(
-                f"{call} returned {got}: take ln of |delta_k| (sin k x sums to 0 "
-                "here: the amplitude is the cosine part)"
+                f"{call} returned {got}: take ln of |delta_k|, its absolute value (delta_k is "
+                "negative in this run, a mode started with A < 0), and delta_k from cos k x "
+                "(sin k x sums to 0 here)"
             )
         shown_got, wanted = _distinct(got, expected)
         raise CheckFailed(f"{call} returned {shown_got}; expected {wanted}")
