@@ -721,3 +721,29 @@ def test_matched_eta_needs_the_widths_of_any_kernel():
     with pytest.raises(CheckFailed, match=r"shape \(1,\); return one number"):
         checks.check_matched_eta(lambda name, eta: np.atleast_1d(my_matched_eta(name, eta)))
     assert "Trial" not in sph.KERNELS  # the made-up kernel is gone after the check
+
+
+@pytest.mark.parametrize(
+    ("factor", "sentence"),
+    [
+        (lambda h: 1 / h, r"same factor .* at every q \(1/h too many"),
+        (lambda h: 2.0, r"same factor 2 at every q \(a stray factor 2\)"),
+        (lambda h: 1.5, r"same factor 1\.5 at every q: the pieces w\(q\) are right"),
+    ],
+    ids=["1/h", "2", "1.5"],
+)
+def test_a_wrong_kernel_prefactor_is_named_not_blamed_on_a_piece(factor, sentence):
+    with pytest.raises(CheckFailed, match=sentence):
+        checks.check_kernel(lambda r, h: factor(h) * right_kernel(r, h))
+
+
+def test_a_lattice_count_within_h_is_named():
+    with pytest.raises(CheckFailed, match=r"counts the sites within h, not 2h"):
+        checks.check_lattice_count(lambda eta: 2 * math.floor(eta) + 1)
+
+
+def test_density_slips_of_the_h_given_and_of_n():
+    with pytest.raises(CheckFailed, match=r"h is computed again inside the function"):
+        checks.check_density(lambda x, h, m: hand_density(x, sph.smoothing_length(x, 1.2), m))
+    with pytest.raises(CheckFailed, match=r"that is rho / n"):
+        checks.check_density(lambda x, h, m: hand_density(x, h, m) / x.size)

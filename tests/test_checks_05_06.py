@@ -147,6 +147,10 @@ def test_no_message_or_docstring_gives_the_answer_of_05():
         (lambda eta: 2 * eta - 1, r"my_count\(0.5\) returned 0.0, a float; .* return an int"),
         (lambda eta: max(0.0, np.ceil(2 * eta - 1)), r"returned 0.0, a float"),
         (lambda eta: None, r"returned None: the function needs a return statement"),
+        (
+            lambda eta: math.ceil(eta) - 1,
+            r"that rule measures the reach in h: the kernel reaches 2h",
+        ),
     ],
 )
 def test_affected_count_slips(wrong, message):

@@ -83,3 +83,29 @@ def test_the_library_is_refused_and_a_stub_stays_not_implemented():
 
     with pytest.raises(NotImplementedError):
         checks.check_volume_l1(stub)
+
+
+@pytest.mark.parametrize(
+    ("wrong", "sentence"),
+    [
+        (lambda x, a, e: float(np.max(np.abs(a - e)[np.abs(x) < 0.4])), "the largest error"),
+        (
+            lambda x, a, e: float(np.sqrt(np.mean(((a - e)[np.abs(x) < 0.4]) ** 2))),
+            "the rms error",
+        ),
+        (lambda x, a, e: float(np.mean(np.abs(a - e)[x < 0.4])), r"both ends: \|x_a\| < 0\.4"),
+    ],
+    ids=["max", "rms", "one-sided"],
+)
+def test_more_particle_l1_slips_are_named(wrong, sentence):
+    with pytest.raises(CheckFailed, match=sentence):
+        checks.check_particle_l1(wrong)
+
+
+def test_a_volume_l1_over_every_particle_s_volume_is_named():
+    def over_all(x, a, e, rho, m):
+        inside = np.abs(x) < 0.4
+        return float(np.sum((m / rho * np.abs(a - e))[inside]) / np.sum(m / rho))
+
+    with pytest.raises(CheckFailed, match=r"sum of V_a over the window, not over every particle"):
+        checks.check_volume_l1(over_all)

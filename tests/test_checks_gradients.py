@@ -207,3 +207,22 @@ def test_the_order_study_refuses_the_library_gradient():
 
     with pytest.raises(CheckFailed, match=r"my_order uses sph\.gradient.*your own my_gradient"):
         checks.check_gradient_order(my_order)
+
+
+def my_gradient(x, h, A, m, rho):  # Exercise 1 with a slip: 1/h where 1/h^2 belongs
+    return student_gradient(x, h, A, m, rho) * h
+
+
+def my_order_with_my_gradient(sizes, eta):
+    errors = []
+    for n in sizes:
+        x = (np.arange(n) + 0.5) / n
+        slope = my_gradient(x, eta / n, np.sin(2 * np.pi * x), np.full(n, 1 / n), np.ones(n))
+        inside = (x > 2 * eta / n) & (x < 1 - 2 * eta / n)
+        errors.append(np.abs(slope - 2 * np.pi * np.cos(2 * np.pi * x))[inside].max())
+    return float(-np.polyfit(np.log(sizes), np.log(errors), 1)[0])
+
+
+def test_an_order_study_on_a_wrong_gradient_points_back_to_exercise_1():
+    with pytest.raises(CheckFailed, match=r"your my_gradient does not pass Exercise 1's check yet"):
+        checks.check_gradient_order(my_order_with_my_gradient)

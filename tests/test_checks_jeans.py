@@ -142,3 +142,11 @@ def test_stub_raises_not_implemented():
 
     with pytest.raises(NotImplementedError, match="write stub first"):
         checks.check_sheet_gravity(stub)
+
+
+def test_gravity_step_sign_and_order_are_named():
+    def minus_g(x, v, m, G, L, dt):
+        return step(x, v, m, -G, L, dt)
+
+    _fails(checks.check_gravity_step, minus_g, "the kicks go the wrong way")
+    _fails(checks.check_gravity_step, lambda *a: step(*a)[::-1], "returned (v, x)")

@@ -118,6 +118,8 @@ def student_step(my_derivatives, slip=""):
         v_half, u_half = v + 0.5 * dt * dvdt, u + 0.5 * dt * dudt
         x = x + (dt * v if slip == "drift with old v" else dt * v_half)
         v_pred, u_pred = v_half + 0.5 * dt * dvdt, u_half + 0.5 * dt * dudt
+        if slip == "no prediction":
+            v_pred, u_pred = v_half, u_half
         rho, h, dvdt, dudt, dt_next = my_derivatives(x, v_pred, u_pred, m, h, 1.0, 2.0, 1.0)
         v, u = v_half + 0.5 * dt * dvdt, u_half + 0.5 * dt * dudt
         return x, v, u, rho, h, dvdt, dudt, dt_next
@@ -231,6 +233,7 @@ def test_a_correct_step_passes_and_names_a_stand_in(capsys):
     [
         ("drift with old v", "x did not move|drift with the kicked v|each step is"),
         ("old rates", "the last half kick takes the new"),
+        ("no prediction", "v and u were not predicted"),
     ],
 )
 def test_step_slips_are_named(slip, sentence):
@@ -241,3 +244,26 @@ def test_step_slips_are_named(slip, sentence):
 def test_a_missing_force_limit_is_named():
     with pytest.raises(CheckFailed, match=r"ten times the left pressure gave dt = .*force limit"):
         checks.check_sph_derivatives(student("no force limit")[1])
+
+
+def test_a_density_iterated_past_the_stopping_rule_is_told_so():
+    def my_density(x, m, h, eta):
+        r = np.abs(x[:, None] - np.concatenate([x, -1 - x, 1 - x])[None, :])
+        h = np.array(h, dtype=float)
+        for _ in range(200):  # every particle to 1e-13, not the exercise's 1e-6 freeze
+            q = r / h[:, None]
+            w = sph.M4.shape(q)
+            rho = m * SIGMA / h * w.sum(axis=1)
+            drho_dh = -m * SIGMA / h**2 * (w + q * sph.M4.shape_derivative(q)).sum(axis=1)
+            new = np.clip(h - (rho - eta * m / h) / (drho_dh + eta * m / h**2), 0.8 * h, 1.2 * h)
+            if np.all(np.abs(new - h) < 1e-13 * h):
+                break
+            h = new
+        q = r / h[:, None]
+        w = sph.M4.shape(q)
+        rho = m * SIGMA / h * w.sum(axis=1)
+        drho_dh = -m * SIGMA / h**2 * (w + q * sph.M4.shape_derivative(q)).sum(axis=1)
+        return rho, h, 1 + h / rho * drho_dh
+
+    with pytest.raises(CheckFailed, match=r"not the same stopping point: .*\(rule 4\)"):
+        checks.check_sph_density(my_density)

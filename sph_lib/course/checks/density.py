@@ -102,6 +102,10 @@ def check_density(my_density: Callable[[Any, float, Any], Any]) -> None:
                 / (7 * math.pi * h),
                 _TWO_H: density(x, 2 * h, m=m),
                 _ONLY_H: _within(x, h, m, x),
+                "h is computed again inside the function (eta = 1.2): use the h the call "
+                "passes in": density(x, smoothing_length(x, 1.2), m=m),
+                "that is rho / n, divided by the number of particles: return rho itself": expected
+                / x.size,
             }
             hint = _order_slip(got, expected, x, 1e-9)
             hint = f": {hint}" if hint else ""

@@ -111,6 +111,30 @@ def check_mirror_density(my_mirror_density: Callable[[Any, float], Any]) -> None
     _passed(f"your density with mirror ghosts matches on {len(cases)} particle sets (1e-9).")
 
 
+def _shepard_slips(
+    x: np.ndarray,
+    h: float,
+    volumes: np.ndarray,
+    rho: np.ndarray,
+    kernel_sum: np.ndarray,
+    self_w: float,
+) -> dict[str, np.ndarray]:
+    """The common wrong Shepard densities, by the slip that makes each."""
+    return {
+        "the volume is taken at i: the denominator is sum_j V_j W_ij, with each "
+        "neighbour's own V_j inside the sum": 1.0 / volumes,
+        "that uses one mean volume for every particle; use each neighbour's V_j": np.full(
+            x.size, 1.0 / np.mean(volumes)
+        ),
+        "the j = i term is missing from both sums (a particle is its own neighbour)": (rho - self_w)
+        / (kernel_sum - volumes * self_w),
+        "the denominator needs the volumes: sum_j V_j W_ij, not sum_j W_ij": rho / rho,
+        "the fraction is upside down: sum_j m_j W_ij goes on top": kernel_sum / rho,
+        "that is the plain density of equation (1): divide it by sum_j V_j W_ij": rho,
+        "the volumes argument was ignored (you used V_j = 1/rho_j)": shepard_density(x, h),
+    }
+
+
 def check_shepard(my_shepard: Callable[[Any, float, Any], Any]) -> None:
     """Check ``my_shepard(x, h, volumes)``: sum_j W_ij / sum_j V_j W_ij, mass 1 per particle.
 
@@ -158,21 +182,8 @@ def check_shepard(my_shepard: Callable[[Any, float, Any], Any]) -> None:
         rho = density(x, h)
         kernel_sum = density(x, h, m=volumes)
         self_w = float(M4(0.0, h))
-        slips = {
-            "the volume is taken at i: the denominator is sum_j V_j W_ij, with each "
-            "neighbour's own V_j inside the sum": 1.0 / volumes,
-            "that uses one mean volume for every particle; use each neighbour's V_j": np.full(
-                x.size, 1.0 / np.mean(volumes)
-            ),
-            "the j = i term is missing from both sums (a particle is its own neighbour)": (
-                rho - self_w
-            )
-            / (kernel_sum - volumes * self_w),
-            "the denominator needs the volumes: sum_j V_j W_ij, not sum_j W_ij": rho / rho,
-            "the fraction is upside down: sum_j m_j W_ij goes on top": kernel_sum / rho,
-            "that is the plain density of equation (1): divide it by sum_j V_j W_ij": rho,
-            "the volumes argument was ignored (you used V_j = 1/rho_j)": shepard_density(x, h),
-        }
+        with np.errstate(all="ignore"):  # a slip's formula may divide by 0: it then matches nothing
+            slips = _shepard_slips(x, h, volumes, rho, kernel_sum, self_w)
         for why, value in slips.items():
             if got.shape == value.shape and np.allclose(got, value, rtol=1e-9, atol=0.0):
                 if not np.allclose(value, expected, rtol=1e-9, atol=0.0):

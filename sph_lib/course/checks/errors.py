@@ -58,11 +58,25 @@ def _slip(got: float, x, a, e, rho, m, volume: bool) -> str:
         w = rho[inside] / m
         if _close(got, float(np.sum(w * np.abs(d[inside])) / np.sum(w))):
             return "the weight is the volume m/rho_a, not the density rho_a/m"
-        if _close(got, float(np.sum(m / rho[inside] * np.abs(d[inside])))):
+        weighted = float(np.sum(m / rho[inside] * np.abs(d[inside])))
+        if _close(got, weighted):
             return "divide by the window's total volume, the sum of V_a"
-    return "equation (%s): the window -0.4 < x < 0.4, |A_a - A(x_a)|, then the mean" % (
-        "2" if volume else "1"
-    )
+        if _close(got, weighted / float(np.sum(m / rho))):
+            return "the denominator is the sum of V_a over the window, not over every particle"
+        if _close(got, weighted / int(inside.sum())) or _close(got, weighted / (2 * _WINDOW)):
+            return "the denominator is the window's total volume, the sum of its V_a"
+        return (
+            "equation (2): V_a |A_a - A(x_a)| summed over the window, over the window's sum of V_a"
+        )
+    d_in = np.abs(d[inside])
+    if _close(got, float(np.max(d_in))):
+        return "that is the largest error, not the mean: (1) is the mean of |A_a - A(x_a)|"
+    if _close(got, float(np.sqrt(np.mean(d_in**2)))):
+        return "that is the rms error, not the mean of |A_a - A(x_a)|"
+    one_sided = x < _WINDOW
+    if _close(got, float(np.mean(np.abs(d[one_sided])))):
+        return "the window is -0.4 < x < 0.4, both ends: |x_a| < 0.4"
+    return "equation (1): the window -0.4 < x < 0.4, |A_a - A(x_a)|, then the mean"
 
 
 def _check(function: Callable[..., Any], volume: bool) -> None:

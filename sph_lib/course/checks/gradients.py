@@ -3,6 +3,8 @@ least-squares order, and the convergence study on a lattice."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 from collections.abc import Callable
 from typing import Any
@@ -21,6 +23,7 @@ from .engine import (
     _distinct,
     _number,
     _passed,
+    _references,
     _refuse_shortcuts,
 )
 from .interpolation import _field_cases, _field_mismatch, _field_result
@@ -76,7 +79,8 @@ def check_difference_gradient(my_gradient: Callable[..., Any]) -> None:
             "the factor sign(x_i - x_j) is missing from dW/dx_i = (sigma / h^2) w'(q) sign": (
                 difference_sum(sigma / h**2 * M4.shape_derivative(np.abs(r) / h))
             ),
-            "the sign is flipped: dW/dx_i has the sign of r_ij = x_i - x_j": -expected,
+            "the sign is flipped: either A_i - A_j for A_j - A_i, or sign(x_j - x_i) for "
+            "sign(x_i - x_j) in dW/dx_i": -expected,
             "A_i is not subtracted: that is the plain form (11.1)": gradient(
                 x, h, A, m=m, rho=rho, form="plain"
             ),
@@ -242,5 +246,23 @@ def check_gradient_order(my_order: Callable[[Any, float], Any]) -> None:
             ),
             "",
         )
+        if not hint:
+            hint = _gradient_not_done(my_order)
         raise CheckFailed(f"{call} returned {value:.6f}; expected {expected:.6f} (to 1e-6){hint}")
     _passed(f"your convergence study matches the measured order in {len(cases)} cases.")
+
+
+def _gradient_not_done(my_order: Callable[..., Any]) -> str:
+    """': ...' when the my_gradient that my_order calls does not pass Exercise 1's check."""
+    for text, value, _ in _references(my_order):
+        if text == "my_gradient" and callable(value):
+            quiet = io.StringIO()
+            try:
+                with contextlib.redirect_stdout(quiet):
+                    check_difference_gradient(value)
+            except Exception as error:  # the student's gradient may fail in any way
+                return (
+                    ": your my_gradient does not pass Exercise 1's check yet, so fix it first "
+                    f"({str(error).splitlines()[0] if str(error) else type(error).__name__})"
+                )
+    return ""

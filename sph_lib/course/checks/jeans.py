@@ -216,10 +216,13 @@ def check_growth_fit(my_growth_rate: Callable[[Any, Any, float, Any], Any]) -> N
 def _kick_drift_kick(
     x: np.ndarray, v: np.ndarray, m: np.ndarray, G: float, L: float, dt: float, order: str
 ) -> tuple[np.ndarray, np.ndarray]:
-    def g(p: np.ndarray) -> np.ndarray:
-        return self_gravity(np.mod(p, L), m=m, G=G, box=(0.0, L))
+    """One step of the sheets in ``order``: "kdk" (the exercise) or a named slip."""
 
-    if order == "kdk":
+    def g(p: np.ndarray) -> np.ndarray:
+        pull = self_gravity(np.mod(p, L), m=m, G=G, box=(0.0, L))
+        return -pull if order == "minus g" else pull
+
+    if order in ("kdk", "minus g"):
         v_half = v + 0.5 * dt * g(x)
         x_new = np.mod(x + dt * v_half, L)
         return x_new, v_half + 0.5 * dt * g(x_new)
@@ -306,6 +309,14 @@ def check_gravity_step(my_step: Callable[..., Any]) -> None:
             sx, sv = _kick_drift_kick(x, v, m, G, L, dt, order)
             if same(got_x, sx, scale_x) and same(got_v, sv, scale_v):
                 raise CheckFailed(f"{call}: {why}")
+        sx, sv = _kick_drift_kick(x, v, m, G, L, dt, "minus g")
+        if same(got_x, sx, scale_x) and same(got_v, sv, scale_v):
+            raise CheckFailed(
+                f"{call}: the kicks go the wrong way: gravity pulls towards the mass, v += g dt/2 "
+                "with g of (4), not -g"
+            )
+        if same(got_x, want_v, scale_v) and same(got_v, want_x, scale_x):
+            raise CheckFailed(f"{call} returned (v, x): return (x, v), in that order")
         _compare(call + ", x", got_x, want_x, x, "x", rtol=0.0, atol=1e-10 * scale_x)
         _compare(call + ", v", got_v, want_v, x, "x", rtol=0.0, atol=1e-10 * scale_v)
     _passed("your kick-drift-kick step matches on 4 sets of moving sheets (1e-10).")

@@ -61,6 +61,25 @@ def _kernel_slip(value: float, r: float, h: float, my_kernel: Callable[..., Any]
             mirror = math.nan
         if math.isclose(mirror, expected, rel_tol=1e-9):
             return "W must depend on |r|: use q = |r| / h (abs), or negative r gets the wrong piece"
+    if expected != 0.0:  # the same factor at other q: the shape is right, the prefactor is not
+        ratio = value / expected
+        others = []
+        for other in (0.3, 0.8, 1.3, 1.7):
+            try:
+                others.append(float(my_kernel(other * h, h)) / float(M4(other * h, h)))
+            except Exception:
+                others = []
+                break
+        if others and all(math.isclose(o, ratio, rel_tol=1e-6) for o in others):
+            which = ""
+            if math.isclose(ratio, 1 / h, rel_tol=1e-6):
+                which = " (1/h too many: 2/(3h^2) for 2/(3h))"
+            elif math.isclose(ratio, 2.0, rel_tol=1e-6):
+                which = " (a stray factor 2)"
+            return (
+                f"off by the same factor {ratio:.6g} at every q{which}: the pieces w(q) are "
+                "right, the prefactor is not; W = 2/(3h) w(q)"
+            )
     piece = "q <= 1" if q <= 1 else "1 <= q <= 2" if q <= 2 else "q > 2"
     return f"q = |r|/h = {q:g} is in the piece for {piece} of equation (3): check that piece"
 

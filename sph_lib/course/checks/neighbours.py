@@ -27,7 +27,7 @@ __all__ = ["check_lattice_count", "check_neighbours"]
 
 
 def _lattice_cases() -> list[tuple[np.ndarray, float, int]]:
-    """Lattices at integer eta where a neighbour sits at exactly 2h (positions, h, centre).
+    """Lattices where a neighbour sits at exactly 2h, 2 eta whole (positions, h, centre).
 
     With n = 64 the computed distance equals the computed 2h exactly (only a strict ``<`` drops
     it); for the others round-off puts it a hair beyond 2h (a plain ``<=`` drops it too). At
@@ -35,7 +35,8 @@ def _lattice_cases() -> list[tuple[np.ndarray, float, int]]:
     tolerance relative to 2h alone fails there; the library's 8 eps (2h + max|x|) does not.
     """
     cases = []
-    for n, eta in ((64, 1.0), (64, 2.0), (20, 1.0), (50, 2.0), (100, 3.0), (200_000, 1.0)):
+    cases_at = ((64, 1.0), (64, 2.0), (20, 1.0), (50, 2.0), (100, 3.0), (40, 1.5), (30, 0.5))
+    for n, eta in (*cases_at, (200_000, 1.0)):
         x = uniform_positions(n)
         cases += [(x, smoothing_length(x, eta), i) for i in (n // 2, n // 3)]
     return cases
@@ -146,7 +147,7 @@ def check_neighbours(my_neighbours: Callable[[Any, float, float], Any]) -> None:
                 )
                 raise CheckFailed(
                     f"{call} misses particle {j}, a lattice neighbour at exactly 2h "
-                    f"(integer eta): {how}"
+                    f"(2 eta a whole number): {how}"
                 )
             raise CheckFailed(
                 f"{call} misses particle {j} at |r| = {distance[j]:.6g} <= 2h = {2 * h:.6g}"
@@ -213,7 +214,16 @@ def check_lattice_count(my_lattice_count: Callable[[float], Any]) -> None:
         if got == counted:
             continue
         whole = 2 * eta == int(2 * eta)
-        if got == counted - 1:
+        try:  # the student's formula at every eta, to recognise a whole wrong formula
+            formula = [my_lattice_count(e) for e in etas]
+        except Exception:
+            formula = []
+        if formula == [2 * math.floor(e) + 1 for e in etas]:
+            hint = (
+                "that counts the sites within h, not 2h: the kernel reaches 2h = 2 eta "
+                "spacings, so k runs up to 2 eta"
+            )
+        elif got == counted - 1:
             hint = "one short: the particle itself is one of its neighbours (|r| = 0 <= 2h)"
         elif whole and got == counted - 2:
             hint = (

@@ -139,7 +139,16 @@ def check_affected_count(my_affected_count: Callable[[float], Any]) -> None:
         got = _integer(_call(my_affected_count, eta), call, "the number of particles")
         if got != measured:
             hint = ""
-            if 2 * eta == int(2 * eta) and got == 2 * eta:
+            try:  # the student's rule at every eta, to recognise a rule in h instead of 2h
+                rule = [my_affected_count(e) for e in etas]
+            except Exception:
+                rule = []
+            if rule == [math.ceil(e) - 1 for e in etas]:
+                hint = (
+                    " (that rule measures the reach in h: the kernel reaches 2h, so a particle "
+                    "feels the edge while its nearest missing site is closer than 2h)"
+                )
+            elif 2 * eta == int(2 * eta) and got == 2 * eta:
                 hint = (
                     f" (one too many: at eta = {eta:g} the particle whose nearest missing site "
                     f"is exactly 2h away loses only W(2h) = 0)"

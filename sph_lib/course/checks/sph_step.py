@@ -194,6 +194,12 @@ def _density_slip(x, h, got, expected) -> str:
         return "the sign of Omega's correction is flipped: Omega = 1 + (h/rho) d rho/dh"
     if not off.any() and not np.allclose(h_got, h_ex, rtol=1e-5):
         return "rho is right but h is not: return the h the density was summed with"
+    if not off.any() and np.allclose(h_got, h_ex, rtol=1e-5):
+        return (
+            "close, but not the same stopping point: a particle whose step is below 1e-6 h "
+            "keeps its h (and its rho) from then on, and the others go on (rule 4); iterating "
+            "further or less ends elsewhere by about 1e-8"
+        )
     return ""
 
 
@@ -448,12 +454,22 @@ def check_sph_update(my_step: Callable[..., Any]) -> None:
     library = _library_run(dt)
     fields = (("x - x(t = 0)", x - x0, library.x - x0), ("v", v, library.v))
     fields += (("u", u, library.u), ("rho", rho, library.rho))
+    # the step without the prediction of v and u, for its own sentence
+    v_half, u_half = v0 + 0.5 * dt * dvdt, u0 + 0.5 * dt * dudt
+    unpredicted = library_derivatives(x0 + dt * v_half, v_half, u_half, m, h, 1.0, 2.0, 1.0)
+    v_unpredicted = v_half + 0.5 * dt * unpredicted[2]
     for name, got, wanted in fields:
         try:
             _compare_scaled(f"{call}, {name}", got, wanted, library.x, TOLERANCE)
         except CheckFailed as error:
             hint = _RUN_HINT
-            if name.startswith("x") and np.all(got == 0.0):
+            scale = float(np.max(np.abs(v_unpredicted)))
+            if name == "v" and np.allclose(got, v_unpredicted, rtol=0.0, atol=1e-8 * scale):
+                hint = (
+                    "v and u were not predicted: the new rates need v and u at the end of the "
+                    "step, v_half + dt/2 dv/dt and u_half + dt/2 du/dt with the old rates"
+                )
+            elif name.startswith("x") and np.all(got == 0.0):
                 hint = "x did not move: drift with the kicked v (v + dt/2 dv/dt), not the old v"
             elif name == "v" and np.allclose(got, v0 + dt * dvdt, rtol=1e-9, atol=0.0):
                 hint = "v got the whole step with the old rates: the last half kick takes the new"
