@@ -113,7 +113,10 @@ def test_a_function_of_the_student_calls_the_stand_in_of_a_stub(tmp_path, capsys
     assert density is library_density and derivatives is not library_derivatives
     first, second = capsys.readouterr().out.splitlines()
     assert "stand-in (it is still the stub" in first
-    assert second == "my_derivatives: yours, from 14_x.ipynb, which passes its check"
+    assert second == (
+        "my_derivatives: yours, from 14_x.ipynb, which passes its check (with the library's "
+        "stand-in for my_density)"
+    )
 
 
 def test_a_missing_notebook_and_a_failing_import_are_said(tmp_path, capsys):

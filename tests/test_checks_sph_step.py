@@ -181,7 +181,7 @@ def test_density_slips_are_named(slip, sentence):
 @pytest.mark.parametrize(
     ("slip", "sentence"),
     [
-        ("no omega", r"alpha_u=0\), dvdt.*check the pressure terms of \(12.4\)"),
+        ("no omega", r"alpha_u=0\), dvdt.*my_density does not pass .*Omega is 1 everywhere"),
         ("ghost v", "only the particles near a wall are off: every ghost carries"),
         ("viscosity sign", "the viscosity has the wrong sign"),
         ("conductivity sign", "the conductivity has the wrong sign"),
@@ -267,3 +267,9 @@ def test_a_density_iterated_past_the_stopping_rule_is_told_so():
 
     with pytest.raises(CheckFailed, match=r"not the same stopping point: .*\(rule 4\)"):
         checks.check_sph_density(my_density)
+
+
+def test_rates_on_a_wrong_density_point_back_to_exercise_1():
+    derivatives = student("no ghosts")[1]
+    with pytest.raises(CheckFailed, match=r"your my_density does not pass Exercise 1's check yet"):
+        checks.check_sph_derivatives(derivatives)

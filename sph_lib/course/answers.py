@@ -149,6 +149,7 @@ def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], 
                 exec(compile(statement, str(path), "exec"), namespace)  # the student's own code
             except Exception:  # an import or a constant that fails here: the check says so
                 continue
+    replaced: list[str] = []
     for name in STAND_INS:  # in the order they build on each other
         own = namespace.get(name)
         if missing_file:
@@ -163,10 +164,15 @@ def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], 
             failed = _check_quietly(name, own)
             if not failed:
                 if name in names:
-                    print(f"{name}: yours, from {path.name}, which passes its check")
+                    helped = f" (with the library's stand-in for {', '.join(replaced)})"
+                    print(
+                        f"{name}: yours, from {path.name}, which passes its check"
+                        + (helped if replaced else "")
+                    )
                 continue
             why = f"yours does not pass its check in {path.name} yet: {failed}"
         namespace[name] = STAND_INS[name]
+        replaced.append(name)
         if name in names:
             print(
                 f"{name}: the library's stand-in ({why}); to use yours, finish it in "

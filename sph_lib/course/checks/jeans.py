@@ -204,9 +204,8 @@ def check_growth_fit(my_growth_rate: Callable[[Any, Any, float, Any], Any]) -> N
                 raise CheckFailed(f"{call}: {why}")
         if not math.isfinite(got):
             raise CheckFailed(
-                f"{call} returned {got}: take ln of |delta_k|, its absolute value (delta_k is "
-                "negative in this run, a mode started with A < 0), and delta_k from cos k x "
-                "(sin k x sums to 0 here)"
+                f"{call} returned {got}: take ln of |delta_k|, its absolute value: delta_k is "
+                "negative in this run (a mode started with A < 0)"
             )
         shown_got, wanted = _distinct(got, expected)
         raise CheckFailed(f"{call} returned {shown_got}; expected {wanted}")

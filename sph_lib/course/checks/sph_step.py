@@ -17,7 +17,9 @@ the first step the fields agree to about 1e-7 of their largest value (1e-5 asked
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 from collections.abc import Callable
 from typing import Any
 
@@ -284,6 +286,23 @@ def _compare_dt(call: str, dt: float, expected: hydro.SPHState) -> None:
     raise CheckFailed(f"{call} gave dt = {dt:.10g}; expected {expected.dt:.10g}: {hint}")
 
 
+def _density_not_done(my_derivatives: Callable[..., Any]) -> str:
+    """The sentence when the my_density that my_derivatives calls fails its own check, else ''."""
+    for text, value, _ in _references(my_derivatives):
+        if text == "my_density" and callable(value) and value is not library_density:
+            quiet = io.StringIO()
+            try:
+                with contextlib.redirect_stdout(quiet):
+                    check_sph_density(value)
+            except Exception as error:  # the student's density may fail in any way
+                first = str(error).splitlines()[0] if str(error) else type(error).__name__
+                return (
+                    "your my_density does not pass Exercise 1's check yet, so fix it first "
+                    f"({first})"
+                )
+    return ""
+
+
 def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
     """Check ``my_derivatives(x, v, u, m, h, alpha, beta, alpha_u)``: (rho, h, dvdt, dudt, dt).
 
@@ -329,6 +348,9 @@ def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
                 _compare_scaled(f"{call}, {name}", got, wanted, x, TOLERANCE)
             except CheckFailed as error:
                 hint = f"check {_TERM_HINTS[label]}"
+                density_slip = _density_not_done(my_derivatives)
+                if density_slip:
+                    raise CheckFailed(f"{error}: {density_slip}") from None
                 if previous is not None:
                     flipped = 2 * getattr(previous, name) - wanted
                     if np.allclose(got, flipped, rtol=1e-6, atol=1e-6 * scale):
@@ -472,7 +494,10 @@ def check_sph_update(my_step: Callable[..., Any]) -> None:
             elif name.startswith("x") and np.all(got == 0.0):
                 hint = "x did not move: drift with the kicked v (v + dt/2 dv/dt), not the old v"
             elif name == "v" and np.allclose(got, v0 + dt * dvdt, rtol=1e-9, atol=0.0):
-                hint = "v got the whole step with the old rates: the last half kick takes the new"
+                hint = (
+                    "v got the whole step with the old rates: the last half kick takes the new "
+                    "rates from my_derivatives"
+                )
             raise CheckFailed(f"{error}: {hint}") from None
     _passed(
         "your kick-drift-kick step matches the library's first step of the Sod tube "
