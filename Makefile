@@ -63,9 +63,8 @@ instructor-lab: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python tests/two_sessions.py
 
-FAST := not notebook and not browser and not nbgrader and not hub
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -m "$(FAST)"
+	$(BIN)/python tests/two_sessions.py --fast
 
 run: $(STAMP)
 	$(BIN)/python -m sph_lib --out results

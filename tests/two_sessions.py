@@ -10,7 +10,12 @@ session; a progress line comes every minute. The exit status is that of the firs
 in ``SESSIONS`` that failed, else 0; a session that the options leave without a test is no
 failure, unless both are. Options that the two cannot share are refused (``SHARED``).
 
-    python tests/two_sessions.py [pytest options for both sessions]
+    python tests/two_sessions.py [--fast] [pytest options for both sessions]
+
+``--fast`` (``make test-fast``, the inner loop) runs only the tests not marked ``notebook``,
+``browser``, ``nbgrader`` or ``hub`` (``FAST``), split by file instead (``FAST_SESSIONS``):
+the editions, reports and release, which start programs, against the library, the command
+lines and the checks.
 """
 
 from __future__ import annotations
@@ -28,8 +33,21 @@ ROOT = Path(__file__).resolve().parents[1]
 LESSONS = "notebook or browser"
 NOTHING = 5  # pytest's exit status when a session selects no test (options narrowed it)
 SESSIONS = {
-    "lessons": LESSONS,
-    "library, commands, grading, hub": f"not ({LESSONS})",
+    "lessons": ["-m", LESSONS],
+    "library, commands, grading, hub": ["-m", f"not ({LESSONS})"],
+}
+FAST = "not notebook and not browser and not nbgrader and not hub"
+PROGRAMS = (
+    "tests/test_editions.py",
+    "tests/test_reports.py",
+    "tests/test_release.py",
+    "tests/test_shock_tube_cli.py",
+)
+"""The fast tests that start programs or export notebooks: a session of their own (about
+half of the fast tests' time)."""
+FAST_SESSIONS = {
+    "editions, reports, release": ["-m", FAST, *PROGRAMS],
+    "library, checks": ["-m", FAST, *(f"--ignore={path}" for path in PROGRAMS)],
 }
 
 
@@ -46,6 +64,9 @@ last-failed cache and XML file. Use ``python -m pytest`` (one session) for them.
 
 
 def main(argv: list[str]) -> int:
+    sessions = SESSIONS
+    if argv[:1] == ["--fast"]:
+        sessions, argv = FAST_SESSIONS, argv[1:]
     refused = [arg for arg in argv if arg.split("=")[0] in SHARED]
     if refused:
         print(
@@ -58,24 +79,27 @@ def main(argv: list[str]) -> int:
     for number in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(number, signal.default_int_handler)
     with tempfile.TemporaryDirectory(prefix="sph-make-test-") as folder:
-        return run_sessions(["--durations=15", *argv], Path(folder))
+        return run_sessions(["--durations=15", *argv], Path(folder), sessions)
 
 
-def run_sessions(argv: list[str], folder: Path) -> int:
+def run_sessions(
+    argv: list[str], folder: Path, sessions: dict[str, list[str]] | None = None
+) -> int:
+    sessions = SESSIONS if sessions is None else sessions
     logs, processes, started = {}, {}, time.monotonic()
-    for k, (name, markers) in enumerate(SESSIONS.items()):
+    for k, (name, selection) in enumerate(sessions.items()):
         logs[name] = folder / f"session{k}.log"
         with logs[name].open("w", encoding="utf-8") as log:
             processes[name] = subprocess.Popen(
-                [sys.executable, "-m", "pytest", "-m", markers, *argv],
+                [sys.executable, "-m", "pytest", *selection, *argv],
                 cwd=ROOT,
                 stdout=log,
                 stderr=subprocess.STDOUT,
                 start_new_session=True,  # Ctrl-C here ends each session's whole process group
             )
     print(
-        f"make test: {len(SESSIONS)} pytest sessions at once: "
-        + "; ".join(f"{name} (-m {markers!r})" for name, markers in SESSIONS.items()),
+        f"make test: {len(sessions)} pytest sessions at once: "
+        + "; ".join(f"{name} ({' '.join(selection)})" for name, selection in sessions.items()),
         flush=True,
     )
     seconds: dict[str, float] = {}
