@@ -747,3 +747,11 @@ def test_density_slips_of_the_h_given_and_of_n():
         checks.check_density(lambda x, h, m: hand_density(x, sph.smoothing_length(x, 1.2), m))
     with pytest.raises(CheckFailed, match=r"that is rho / n"):
         checks.check_density(lambda x, h, m: hand_density(x, h, m) / x.size)
+
+
+def test_indices_into_a_sorted_copy_are_named():
+    def sorted_copy(x, x0, h):
+        return loop_neighbours(np.sort(x), x0, h)
+
+    with pytest.raises(CheckFailed, match=r"indices into a sorted copy of x"):
+        checks.check_neighbours(sorted_copy)

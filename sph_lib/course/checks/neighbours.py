@@ -128,6 +128,14 @@ def check_neighbours(my_neighbours: Callable[[Any, float, float], Any]) -> None:
         inside = set(np.flatnonzero(strictly_inside | (at_2h & lattice)).tolist())
         either = set() if lattice else set(np.flatnonzero(at_2h).tolist())
         missing, extra = inside - got, got - inside - either
+        if missing or extra:
+            ordered = np.abs(np.sort(x) - x0)
+            in_sorted = (ordered < 2 * h * (1 - 1e-9)) | (np.abs(ordered - 2 * h) <= 2e-9 * h)
+            if got == set(np.flatnonzero(in_sorted).tolist()):
+                raise CheckFailed(
+                    f"{call} returned indices into a sorted copy of x: return the indices j of "
+                    "x as it was given (x is not sorted here)"
+                )
         if (missing or extra) and got and {j - 1 for j in got} == inside:
             raise CheckFailed(
                 f"{call} returned 1-based indices (1, 2, ...): Python counts from 0, the first "
