@@ -3,12 +3,15 @@
 A lesson that builds on the functions a student wrote in an earlier one (the second part of the
 capstone runs the first part's ``my_density`` and ``my_derivatives``) takes them with
 :func:`from_lesson`. It reads the earlier notebook *as last saved*, in the same folder (a
-student's own, the release's, or a hand-in being graded), runs only its imports and ``def``
-statements (no experiment of the student's is re-run) and returns the functions asked for.
+student's own, the release's, or a hand-in being graded), runs only its imports, its plain
+constants (assignments without calls) and its ``def`` statements (no experiment of the
+student's is re-run), runs each function through its own lesson's check (:data:`CHECKS`) and
+returns the functions asked for.
 
-A function that is missing, or still the student edition's stub, is replaced by the library's
-stand-in with the same arguments (:data:`STAND_INS`), and a note says so and what to do, so the
-later lesson's own exercise can still be done and graded.
+A function that is missing, still the student edition's stub, failing its check, or in a cell
+that does not parse is replaced by the library's stand-in with the same arguments
+(:data:`STAND_INS`), also for the student's other functions that call it; a line says so and
+what to do, so the later lesson's own exercise can still be done and graded.
 """
 
 from __future__ import annotations

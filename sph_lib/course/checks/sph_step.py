@@ -1,10 +1,13 @@
 """The capstone's checks (lessons 14 and 15): the SPH step the student writes, a function at a time.
 
-The three functions build on each other: ``my_density`` (the summation density with the
-h-rho iteration and Omega, mirror ghosts at both walls), ``my_derivatives`` (equations (4),
-(5), (6), (7) and (8) of lesson 12 with the ghosts) and ``my_run`` (the kick-drift-kick
-run, checked on the 112-particle Sod tube). Each is compared with the library's own step
-(``sph_lib.hydro``), which the student may not call.
+The four functions build on each other: in lesson 14 ``my_density`` (the summation density
+with the h-rho iteration and Omega, mirror ghosts at both walls) and ``my_derivatives``
+(equations (4), (5), (6), (7) and (8) of lesson 12 with the ghosts), in lesson 15 ``my_step``
+(one kick-drift-kick step) and ``my_run`` (the run, checked on the 112-particle Sod tube).
+Each is compared with the library's own step (``sph_lib.hydro``), which the student may not
+call. ``library_density`` and ``library_derivatives`` are that step in the shape of the
+student's functions: lesson 15 uses them in place of a lesson-14 function not yet done
+(:mod:`sph_lib.course.answers`).
 
 Tolerances. The h-rho iteration stops when a step is below 1e-6 h, so the h it returns
 depends on where it started by up to about 1e-7 (relative). The density and derivative checks
@@ -12,7 +15,8 @@ start both iterations within 5 % of the converged h, where they take the same pa
 to round-off (1e-8 asked). The run starts from h = 1.2 spacings, where the library's path
 differs (it grows h by 44 % at the interface and rebuilds its pair list on the way): after
 the first step the fields agree to about 1e-7 of their largest value (1e-5 asked), after the
-146 steps to t = 0.2 to about 6e-9 (1e-7 asked).
+146 steps to t = 0.2 to about 6e-9 (1e-7 asked). The single step of ``check_sph_update``
+starts from the library's converged h and agrees to round-off (1e-8 asked).
 """
 
 from __future__ import annotations
