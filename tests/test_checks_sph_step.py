@@ -196,7 +196,7 @@ def test_derivative_slips_are_named(slip, sentence):
     ("slip", "sentence"),
     [
         ("drift first", "x did not move in the first step: drift with the kicked v"),
-        ("no predictor", "predict v and u at the new time"),
+        ("no predictor", "in the first step, v and u were not predicted"),
         ("viscosity sign", "each step is: kick v and u by dt/2"),
     ],
 )

@@ -434,6 +434,33 @@ def _stand_in_note(function: Callable[..., Any]) -> str:
     )
 
 
+def _first_step_hint(name: str, got: np.ndarray, start: tuple, tolerance: float) -> str:
+    """The slip behind a first step's wrong field, or the whole recipe if none is recognised.
+
+    ``start`` is (x, v, u, m, h, dvdt, dudt, dt) at t = 0 with the library's rates; the
+    variants (v and u not predicted, the last kick with the old rates, no drift) are made from
+    it and compared with ``got`` to ``tolerance`` of their largest value.
+    """
+    x0, v0, u0, m, h, dvdt, dudt, dt = start
+    v_half, u_half = v0 + 0.5 * dt * dvdt, u0 + 0.5 * dt * dudt
+    unpredicted = library_derivatives(x0 + dt * v_half, v_half, u_half, m, h, 1.0, 2.0, 1.0)
+    variants = {
+        "v and u were not predicted: the new rates need v and u at the end of the step, "
+        "v_half + dt/2 dv/dt and u_half + dt/2 du/dt with the old rates": v_half
+        + 0.5 * dt * unpredicted[2],
+        "v got the whole step with the old rates: the last half kick takes the new rates "
+        "from my_derivatives": v0 + dt * dvdt,
+    }
+    if name.startswith("x") and np.all(got == 0.0):
+        return "x did not move: drift with the kicked v (v + dt/2 dv/dt), not the old v"
+    if name == "v":
+        for why, value in variants.items():
+            scale = float(np.max(np.abs(value)))
+            if np.allclose(got, value, rtol=0.0, atol=tolerance * scale):
+                return why
+    return _RUN_HINT
+
+
 def check_sph_update(my_step: Callable[..., Any]) -> None:
     """Check ``my_step(x, v, u, m, h, dvdt, dudt, dt)``: one kick-drift-kick step.
 
@@ -480,28 +507,12 @@ def check_sph_update(my_step: Callable[..., Any]) -> None:
     library = _library_run(dt)
     fields = (("x - x(t = 0)", x - x0, library.x - x0), ("v", v, library.v))
     fields += (("u", u, library.u), ("rho", rho, library.rho))
-    # the step without the prediction of v and u, for its own sentence
-    v_half, u_half = v0 + 0.5 * dt * dvdt, u0 + 0.5 * dt * dudt
-    unpredicted = library_derivatives(x0 + dt * v_half, v_half, u_half, m, h, 1.0, 2.0, 1.0)
-    v_unpredicted = v_half + 0.5 * dt * unpredicted[2]
+    start = (x0, v0, u0, m, h, dvdt, dudt, dt)
     for name, got, wanted in fields:
         try:
             _compare_scaled(f"{call}, {name}", got, wanted, library.x, TOLERANCE)
         except CheckFailed as error:
-            hint = _RUN_HINT
-            scale = float(np.max(np.abs(v_unpredicted)))
-            if name == "v" and np.allclose(got, v_unpredicted, rtol=0.0, atol=1e-8 * scale):
-                hint = (
-                    "v and u were not predicted: the new rates need v and u at the end of the "
-                    "step, v_half + dt/2 dv/dt and u_half + dt/2 du/dt with the old rates"
-                )
-            elif name.startswith("x") and np.all(got == 0.0):
-                hint = "x did not move: drift with the kicked v (v + dt/2 dv/dt), not the old v"
-            elif name == "v" and np.allclose(got, v0 + dt * dvdt, rtol=1e-9, atol=0.0):
-                hint = (
-                    "v got the whole step with the old rates: the last half kick takes the new "
-                    "rates from my_derivatives"
-                )
+            hint = _first_step_hint(name, got, start, TOLERANCE)
             raise CheckFailed(f"{error}: {hint}") from None
     _passed(
         "your kick-drift-kick step matches the library's first step of the Sod tube "
@@ -561,6 +572,13 @@ def check_sph_run(my_run: Callable[..., Any]) -> None:
                 if t_end == first and name == "x" and np.all(got == 0.0):
                     hint = "x did not move in the first step: drift with the kicked v (kick "
                     hint += "first, v + dt/2 dv/dt), not with the old v; " + _RUN_HINT
+                elif t_end == first:
+                    x0, v0, u0, m, h0 = _start()
+                    rates = library_derivatives(x0, v0, u0, m, h0, 1.0, 2.0, 1.0)
+                    start = (x0, v0, u0, m, rates[1], rates[2], rates[3], rates[4])
+                    hint = _first_step_hint(name, got, start, tolerance)
+                    if hint != _RUN_HINT:
+                        hint = f"in the first step, {hint}"
                 raise CheckFailed(f"{error}: {hint}") from None
     inside = np.abs(x) < 0.4
     exact = exact_riemann(x[inside], 0.2, *SOD)
