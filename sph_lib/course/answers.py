@@ -17,14 +17,13 @@ what to do, so the later lesson's own exercise can still be done and graded.
 from __future__ import annotations
 
 import ast
-import contextlib
-import io
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import nbformat
 
+from .checks.engine import _failure_of
 from .checks.sph_step import (
     check_sph_density,
     check_sph_derivatives,
@@ -96,17 +95,6 @@ def _definitions(
     return kept, stubs, unparsed
 
 
-def _check_quietly(name: str, function: Callable[..., Any]) -> str:
-    """'' if ``function`` passes its own lesson's check, else the check's first sentence."""
-    quiet = io.StringIO()
-    try:
-        with contextlib.redirect_stdout(quiet), contextlib.redirect_stderr(quiet):
-            CHECKS[name](function)
-    except Exception as error:  # a wrong answer can fail in any way: say how, one line
-        return str(error).splitlines()[0] if str(error) else type(error).__name__
-    return ""
-
-
 def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], ...]:
     """The functions ``names`` as defined in an earlier lesson's saved notebook.
 
@@ -164,7 +152,7 @@ def from_lesson(notebook: str | Path, *names: str) -> tuple[Callable[..., Any], 
         elif not callable(own):
             why = f"{path.name} has no {name}"
         else:
-            failed = _check_quietly(name, own)
+            failed = _failure_of(CHECKS[name], own)
             if not failed:
                 if name in names:
                     helped = f" (with the library's stand-in for {', '.join(replaced)})"

@@ -10,6 +10,8 @@ an answer as a number, a count or an array (:func:`_number`, :func:`_integer`,
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import re
 from collections.abc import Callable
@@ -165,6 +167,35 @@ def _references(function: Any) -> list[tuple[str, Any, str]]:
 
     visit(function)
     return found
+
+
+def _failure_of(check: Callable[[Any], None], function: Any) -> str:
+    """'' if ``function`` passes ``check`` (its lines silenced), else the first line of why not."""
+    quiet = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(quiet), contextlib.redirect_stderr(quiet):
+            check(function)
+    except Exception as error:  # a student's function may fail in any way: say how, one line
+        return str(error).splitlines()[0] if str(error) else type(error).__name__
+    return ""
+
+
+def _called_answer_failure(
+    function: Any, name: str, check: Callable[[Any], None], exercise: str
+) -> str:
+    """The sentence when the student's own ``name`` that ``function`` calls fails ``check``.
+
+    '' when ``function`` calls no such function of the student's, or it passes: the checks of
+    a later exercise use it to point back to the earlier one instead of blaming the later.
+    """
+    for text, value, _ in _references(function):
+        if text == name and callable(value) and not _from_library(value):
+            failed = _failure_of(check, value)
+            if failed:
+                return (
+                    f"your {name} does not pass {exercise}'s check yet, so fix it first ({failed})"
+                )
+    return ""
 
 
 def _refuse_shortcuts(

@@ -3,8 +3,6 @@ least-squares order, and the convergence study on a lattice."""
 
 from __future__ import annotations
 
-import contextlib
-import io
 import math
 from collections.abc import Callable
 from typing import Any
@@ -19,11 +17,11 @@ from .engine import (
     _DENSITY_SUMS,
     CheckFailed,
     _call,
+    _called_answer_failure,
     _close,
     _distinct,
     _number,
     _passed,
-    _references,
     _refuse_shortcuts,
 )
 from .interpolation import _field_cases, _field_mismatch, _field_result
@@ -247,22 +245,9 @@ def check_gradient_order(my_order: Callable[[Any, float], Any]) -> None:
             "",
         )
         if not hint:
-            hint = _gradient_not_done(my_order)
+            failed = _called_answer_failure(
+                my_order, "my_gradient", check_difference_gradient, "Exercise 1"
+            )
+            hint = f": {failed}" if failed else ""
         raise CheckFailed(f"{call} returned {value:.6f}; expected {expected:.6f} (to 1e-6){hint}")
     _passed(f"your convergence study matches the measured order in {len(cases)} cases.")
-
-
-def _gradient_not_done(my_order: Callable[..., Any]) -> str:
-    """': ...' when the my_gradient that my_order calls does not pass Exercise 1's check."""
-    for text, value, _ in _references(my_order):
-        if text == "my_gradient" and callable(value):
-            quiet = io.StringIO()
-            try:
-                with contextlib.redirect_stdout(quiet):
-                    check_difference_gradient(value)
-            except Exception as error:  # the student's gradient may fail in any way
-                return (
-                    ": your my_gradient does not pass Exercise 1's check yet, so fix it first "
-                    f"({str(error).splitlines()[0] if str(error) else type(error).__name__})"
-                )
-    return ""

@@ -21,9 +21,7 @@ starts from the library's converged h and agrees to round-off (1e-8 asked).
 
 from __future__ import annotations
 
-import contextlib
 import functools
-import io
 from collections.abc import Callable
 from typing import Any
 
@@ -35,6 +33,7 @@ from .engine import (
     CheckFailed,
     _as_float_array,
     _call,
+    _called_answer_failure,
     _distinct,
     _integer,
     _number,
@@ -290,23 +289,6 @@ def _compare_dt(call: str, dt: float, expected: hydro.SPHState) -> None:
     raise CheckFailed(f"{call} gave dt = {dt:.10g}; expected {expected.dt:.10g}: {hint}")
 
 
-def _density_not_done(my_derivatives: Callable[..., Any]) -> str:
-    """The sentence when the my_density that my_derivatives calls fails its own check, else ''."""
-    for text, value, _ in _references(my_derivatives):
-        if text == "my_density" and callable(value) and value is not library_density:
-            quiet = io.StringIO()
-            try:
-                with contextlib.redirect_stdout(quiet):
-                    check_sph_density(value)
-            except Exception as error:  # the student's density may fail in any way
-                first = str(error).splitlines()[0] if str(error) else type(error).__name__
-                return (
-                    "your my_density does not pass Exercise 1's check yet, so fix it first "
-                    f"({first})"
-                )
-    return ""
-
-
 def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
     """Check ``my_derivatives(x, v, u, m, h, alpha, beta, alpha_u)``: (rho, h, dvdt, dudt, dt).
 
@@ -352,7 +334,9 @@ def check_sph_derivatives(my_derivatives: Callable[..., Any]) -> None:
                 _compare_scaled(f"{call}, {name}", got, wanted, x, TOLERANCE)
             except CheckFailed as error:
                 hint = f"check {_TERM_HINTS[label]}"
-                density_slip = _density_not_done(my_derivatives)
+                density_slip = _called_answer_failure(
+                    my_derivatives, "my_density", check_sph_density, "Exercise 1"
+                )
                 if density_slip:
                     raise CheckFailed(f"{error}: {density_slip}") from None
                 if previous is not None:
