@@ -34,6 +34,8 @@ import nbformat
 import psutil
 import requests
 import websocket
+from requests.adapters import HTTPAdapter
+from urllib3.util.retry import Retry
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_ENV = "/opt/sph-course-hub"
@@ -108,6 +110,11 @@ class User:
         self.password = password
         self.token: str | None = None
         self.http = requests.Session()
+        # the proxy may close a kept-alive connection just as a request reuses it (seen once
+        # with eight students at once: "Remote end closed connection without response");
+        # idempotent requests (GET, PUT, DELETE) are then sent again, POSTs never
+        retry = Retry(total=3, connect=3, read=3, status=0, backoff_factor=0.2)
+        self.http.mount("http://", HTTPAdapter(max_retries=retry))
         self.spawn_seconds: float | None = None
 
     @property
