@@ -49,6 +49,11 @@ class Pairs:
 
     ``dx`` is x_i - x_j, ``r`` = |dx|; ``pi``, ``pj`` the parents (the real particle whose
     state a ghost carries); ``sign_i``, ``sign_j`` the velocity signs (-1 for a mirror ghost).
+    What the sums need of the labels alone is kept with them, for every step that reuses the
+    list: ``ti``, ``tj`` the bins of a pair's ends (0 for a ghost), ``real_i``, ``real_j``
+    1.0 for a real end and 0.0 for a ghost; ``gather`` the entries (i, then j, real ends
+    only) of the density's gather sums, as indices into the pairs, and ``gather_targets``
+    their particles.
     """
 
     i: np.ndarray
@@ -65,8 +70,14 @@ class Pairs:
     ext_parent: np.ndarray  # per extended entry: its particle, the sign and shift of x
     ext_sign: np.ndarray
     ext_shift: np.ndarray
-    x_build: np.ndarray  # the positions and smallest h the list was built for
-    h_build_min: float
+    x_build: np.ndarray  # the positions and the h the list was built for
+    h_build: np.ndarray
+    ti: np.ndarray
+    tj: np.ndarray
+    real_i: np.ndarray
+    real_j: np.ndarray
+    gather: np.ndarray
+    gather_targets: np.ndarray
 
     def moved_to(self, x: np.ndarray) -> Pairs:
         """The same pairs with the separations of positions ``x`` (same order and ghosts)."""
@@ -75,9 +86,16 @@ class Pairs:
         return replace(self, dx=dx, r=np.abs(dx))
 
     def still_holds(self, x: np.ndarray, h: np.ndarray, support: float) -> bool:
-        """Every pair within the support of h at x is in the list (see :func:`solve_density`)."""
+        """Every pair within the support of h at x is in the list (see :func:`solve_density`).
+
+        A pair (or ghost) missing from the list was at least ``MARGIN`` times the support of
+        its wider end apart when the list was built, and has closed in by at most twice the
+        largest displacement since. So the list holds while, for every particle a,
+        support h_a + 2 max|x - x_build| < ``MARGIN`` support h_a(build).
+        """
         moved = float(np.max(np.abs(x - self.x_build)))
-        return support * float(h.max()) + 2.0 * moved < support * MARGIN * self.h_build_min
+        slack = float(np.max(support * h - support * MARGIN * self.h_build))
+        return slack + 2.0 * moved < 0.0
 
 
 def pair_list(xs: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -125,6 +143,8 @@ def build_pairs(x: np.ndarray, h: np.ndarray, kernel: Kernel, boundary) -> Pairs
     i, j, si, sj = i[keep], j[keep], si[keep], sj[keep]
     dx = xe[si] - xe[sj]
     shift = xe - sign_v[labels] * x[parent[labels]]
+    real_i_mask, real_j_mask = i < n, j < n
+    gather = np.concatenate([np.flatnonzero(real_i_mask), np.flatnonzero(real_j_mask)])
     return Pairs(
         i=i,
         j=j,
@@ -141,7 +161,13 @@ def build_pairs(x: np.ndarray, h: np.ndarray, kernel: Kernel, boundary) -> Pairs
         ext_sign=sign_v[labels],
         ext_shift=shift,
         x_build=x.copy(),
-        h_build_min=float(h.min()),
+        h_build=h.copy(),
+        ti=np.where(real_i_mask, i, 0),
+        tj=np.where(real_j_mask, j, 0),
+        real_i=real_i_mask.astype(float),
+        real_j=real_j_mask.astype(float),
+        gather=gather,
+        gather_targets=np.concatenate([i[real_i_mask], j[real_j_mask]]),
     )
 
 
@@ -158,9 +184,9 @@ def solve_density(
     """rho, h, Omega and the pair list for sorted x (module docstring).
 
     The list of the previous step (``previous``, same order of the particles) is used again
-    while it still holds every pair within the support: when the largest support plus twice
-    the largest displacement since it was built stays below ``MARGIN`` times the smallest
-    support it was built for (a Verlet list; on a near-uniform lattice it lasts many steps).
+    while it still holds every pair within the support: while each particle's support plus
+    twice the largest displacement since the list was built stays below ``MARGIN`` times
+    the support it was built for (a Verlet list, :meth:`Pairs.still_holds`).
     Pairs beyond the support add exact zeros, so reusing changes no number.
 
     Raises
@@ -180,12 +206,9 @@ def solve_density(
         else:
             h_build = h.copy()
             pairs = build_pairs(x, h_build, kernel, boundary)
-        i, j, r = pairs.i, pairs.j, pairs.r
         # density iteration on the fixed pair list (gather: each particle with its own h);
         # after each pass only the pairs of the particles not yet converged are summed again
-        real_i_mask, real_j_mask = i < n, j < n
-        targets = np.concatenate([i[real_i_mask], j[real_j_mask]])
-        distances = np.concatenate([r[real_i_mask], r[real_j_mask]])
+        targets, distances = pairs.gather_targets, pairs.r[pairs.gather]
         active = np.ones(n, dtype=bool)
         rho, drho_dh = np.empty(n), np.empty(n)
         low, high = np.zeros(n), np.full(n, np.inf)
@@ -195,15 +218,17 @@ def solve_density(
             slope = w + q * kernel.shape_derivative(q)
             idx = np.flatnonzero(active)
             h_a = h[idx]
-            rho[idx] = m * sigma / h_a * (w0 + np.bincount(targets, w, n)[idx])
-            drho_dh[idx] = -m * sigma / h_a**2 * (w0 + np.bincount(targets, slope, n)[idx])
+            rho_a = m * sigma / h_a * (w0 + np.bincount(targets, w, n)[idx])
+            drho_dh_a = -m * sigma / h_a**2 * (w0 + np.bincount(targets, slope, n)[idx])
+            rho[idx], drho_dh[idx] = rho_a, drho_dh_a
             new, low[idx], high[idx], done = _safeguarded_step(
-                h_a, rho[idx], drho_dh[idx], eta, m, low[idx], high[idx], tolerance
+                h_a, rho_a, drho_dh_a, eta, m, low[idx], high[idx], tolerance
             )
-            h[idx[~done]] = new[~done]
-            active[idx[done]] = False
-            if not active.any():
+            if done.all():
                 break
+            going = ~done
+            h[idx[going]] = new[going]
+            active[idx[done]] = False
             keep = active[targets]
             targets, distances = targets[keep], distances[keep]
         else:

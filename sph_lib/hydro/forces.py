@@ -68,9 +68,8 @@ def pair_forces(
     """Pressure, viscosity and (with ``u``) the thermal energy equation and conductivity."""
     n = pairs.n
     sigma = kernel.normalisation(1)
-    i, j, pi, pj, r = pairs.i, pairs.j, pairs.pi, pairs.pj, pairs.r
-    real_i, real_j = (i < n).astype(float), (j < n).astype(float)
-    ti, tj = np.where(i < n, i, 0), np.where(j < n, j, 0)  # ghost ends add zero weight
+    pi, pj, r = pairs.pi, pairs.pj, pairs.r
+    real_i, real_j, ti, tj = pairs.real_i, pairs.real_j, pairs.ti, pairs.tj
     unit = np.sign(pairs.dx)
     hi, hj = h[pi], h[pj]
     fi = sigma / hi**2 * kernel.shape_derivative(r / hi)  # dW/dr with h_i, <= 0
@@ -78,22 +77,26 @@ def pair_forces(
     vi, vj = v[pi] * pairs.sign_i, v[pj] * pairs.sign_j
     vr = (vi - vj) * unit  # v_ij . r_ij-hat
     approaching = np.minimum(vr, 0.0)
+    speed = np.abs(vr)
     ci, cj = c[pi], c[pj]
     rhoi, rhoj = rho[pi], rho[pj]
-    qi = -0.5 * rhoi * (alpha * ci + beta * np.abs(vr)) * approaching
-    qj = -0.5 * rhoj * (alpha * cj + beta * np.abs(vr)) * approaching
-    gi = fi / (omega[pi] * rhoi**2)
-    gj = fj / (omega[pj] * rhoj**2)
-    force = m * ((p[pi] + qi) * gi + (p[pj] + qj) * gj) * unit
+    omegai, omegaj = omega[pi], omega[pj]
+    pressure_i, pressure_j = p[pi], p[pj]
+    qi = -0.5 * rhoi * (alpha * ci + beta * speed) * approaching
+    qj = -0.5 * rhoj * (alpha * cj + beta * speed) * approaching
+    gi = fi / (omegai * rhoi**2)
+    gj = fj / (omegaj * rhoj**2)
+    stress_i, stress_j = pressure_i + qi, pressure_j + qj  # P + q at either end
+    force = m * (stress_i * gi + stress_j * gj) * unit
     dvdt = np.bincount(ti, -force * real_i, n) + np.bincount(tj, force * real_j, n)
     if u is None:
         return PairForces(dvdt=dvdt, dudt=np.zeros(n), approaching=approaching, ci=ci, cj=cj)
-    work_i = m * (p[pi] + qi) * gi * vr
-    work_j = m * (p[pj] + qj) * gj * vr
+    work_i = m * stress_i * gi * vr
+    work_j = m * stress_j * gj * vr
     dudt = np.bincount(ti, work_i * real_i, n) + np.bincount(tj, work_j * real_j, n)
     if alpha_u > 0:
-        vsig_u = np.sqrt(np.abs(p[pi] - p[pj]) / (0.5 * (rhoi + rhoj)))
-        bracket = 0.5 * (fi / (omega[pi] * rhoi) + fj / (omega[pj] * rhoj))
+        vsig_u = np.sqrt(np.abs(pressure_i - pressure_j) / (0.5 * (rhoi + rhoj)))
+        bracket = 0.5 * (fi / (omegai * rhoi) + fj / (omegaj * rhoj))
         heat = m * alpha_u * vsig_u * (u[pi] - u[pj]) * bracket
         dudt += np.bincount(ti, heat * real_i, n) - np.bincount(tj, heat * real_j, n)
     return PairForces(dvdt=dvdt, dudt=dudt, approaching=approaching, ci=ci, cj=cj)
