@@ -4,9 +4,11 @@ Prints four tables:
 
 1. the default Sod run (n_left = 400, 450 particles, to t = 0.2): median wall and CPU time of
    repeated runs, steps, microseconds per particle-step;
-2. the cost of one step at N = 22,500 and 112,500 particles (n_left = 20,000 and 100,000, a
-   few Courant steps) in units of one fixed-h density pass of the same particles
-   (``sph_lib.density`` at h = 1.2 times the mean spacing), measured in the same process;
+2. the cost of one step at N = 22,500 and 112,500 particles (n_left = 20,000 and 100,000: the
+   difference of a run of about 12 Courant steps and one of about 4, per step, so that the
+   first density solve of the set-up is left out and shown apart) in units of one fixed-h
+   density pass of the same particles (``sph_lib.density`` at h = 1.2 times the mean
+   spacing), measured in the same process;
 3. ``run_jeans`` at 128 particles per wavelength for k/k_J = 0.25 .. 4 and ``run_cold_collapse``
    at n = 256, as a lesson calls them: time, steps, the error against theory, conservation;
 4. with ``--convergence``: the Jeans error at 32, 64, 128, 256 particles per wavelength and its
@@ -55,24 +57,30 @@ def default_run(repeats: int) -> None:
 def step_cost(repeats: int) -> None:
     print()
     print("One step in fixed-h density passes of the same particles (median of repeats):")
+    print("  (a step: the difference of a run of about 12 Courant steps and one of about 4, per")
+    print("  step, so the set-up's first density solve is left out; it is shown apart)")
     print(
         f"{'N':>9} {'steps':>6} {'s/step':>9} {'CPU s/step':>11} {'density s':>10} "
-        f"{'CPU dens s':>11} {'step/density':>13} {'CPU ratio':>10}"
+        f"{'CPU dens s':>11} {'step/density':>13} {'CPU ratio':>10} {'first solve s':>14}"
     )
     for n_left in (20_000, 100_000):
         dx = 0.5 / n_left
-        t_end = 4 * 0.3 * 1.2 * dx / math.sqrt(1.4)  # about four Courant steps
-        seconds, cpu, run = _median_time(
-            lambda n=n_left, t=t_end: run_shock_tube(*SOD, n_left=n, t_end=t), repeats
-        )
-        evaluations = run.steps + 1  # the forces are evaluated once before the first step
+        courant_step = 0.3 * 1.2 * dx / math.sqrt(1.4)
+        runs = [
+            _median_time(lambda n=n_left, t=t_end: run_shock_tube(*SOD, n_left=n, t_end=t), repeats)
+            for t_end in (4 * courant_step, 12 * courant_step)
+        ]
+        (wall_a, cpu_a, run_a), (wall_b, cpu_b, run_b) = runs
+        steps = run_b.steps - run_a.steps
+        per_step, per_step_cpu = (wall_b - wall_a) / steps, (cpu_b - cpu_a) / steps
+        first = wall_a - run_a.steps * per_step
         x, _, _, _ = shock_tube_particles(*SOD, n_left=n_left)
         h = 1.2 / x.size
         dens, dens_cpu, _ = _median_time(lambda x=x, h=h: sph.density(x, h), repeats)
         print(
-            f"{x.size:>9d} {run.steps:>6d} {seconds / evaluations:>9.4f} "
-            f"{cpu / evaluations:>11.4f} {dens:>10.4f} {dens_cpu:>11.4f} "
-            f"{seconds / evaluations / dens:>13.1f} {cpu / evaluations / dens_cpu:>10.1f}"
+            f"{x.size:>9d} {run_b.steps:>6d} {per_step:>9.4f} {per_step_cpu:>11.4f} "
+            f"{dens:>10.4f} {dens_cpu:>11.4f} {per_step / dens:>13.1f} "
+            f"{per_step_cpu / dens_cpu:>10.1f} {first:>14.3f}"
         )
 
 

@@ -11,8 +11,9 @@ the median time of
   given (the sums alone; without it each call adds one density),
 
 all measured in the same process, interleaved round by round so that a load on the machine
-falls on every column alike. The targets of issue 11: array h within 1.5x of fixed h, adaptive
-within 10x, interpolate and gradient within 1.5x of density on the same input.
+falls on every column alike. The targets (docs/speed.md): array h within 1.5x of fixed h,
+the adaptive solve within 8x, interpolate and gradient within 1.5x of density on the same
+input.
 
 Usage: ``python benchmarks/bench_interpolation.py [--max-exponent 6] [--eta 1.2] [--rounds 7]``.
 """

@@ -73,7 +73,7 @@ CASES = [
     (lambda: sph.cubic_spline([0.1, math.nan], 1.0), r"r must be finite"),
 ]
 
-# issue 9, class 1: numbers at the ends of the float range, refused up front with the reason
+# numbers at the ends of the float range, refused up front with the reason
 RANGE = [
     (lambda: sph.density([0.1, 0.2], 1e-310), r"^h must be between 1e-100 and 1e\+100, got 1e-310"),
     (lambda: sph.density([0.5, 0.5], 1e-310), r"^h must be between 1e-100 and 1e\+100"),

@@ -116,7 +116,7 @@ def test_out_that_is_a_file(tmp_path):
     assert result.stderr.count("\n") == 1 and "--out 'taken'" in result.stderr
 
 
-# issue 9, class 6: the command line under faults, one line on stderr and exit 2
+# the command line under faults, one line on stderr and exit 2
 def run_in_process(capsys, *args):
     try:
         status = cli.main([*args])

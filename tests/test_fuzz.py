@@ -1,7 +1,7 @@
-"""Fuzz test of every public function (issue 9): bad and extreme values in every argument.
+"""Fuzz test of every public function: bad and extreme values in every argument.
 
 The promise of the README, checked for each callable in ``sph_lib.__all__``: given a value
-drawn from the catalogue of issue 9 (numbers at the ends of the float range, values that are
+drawn from the catalogue below (numbers at the ends of the float range, values that are
 not plain floats, arrays holding such numbers) in one argument and valid values in all the
 others, a function either
 
@@ -181,7 +181,7 @@ EXTREMES = [
     -0.0,
     -1.0,
 ]
-# issue 9's catalogue: class 1 (the ends of the float range) and class 2 (not plain floats)
+# the catalogue: the ends of the float range, and values that are not plain floats
 CATALOGUE: list[Any] = [
     *EXTREMES,
     10**400,

@@ -105,7 +105,7 @@ def test_written_files_get_normal_permissions(tmp_path):
         os.umask(umask)
 
 
-# issue 9, class 5: every bad file is one sentence naming the file and the line
+# every bad file is one sentence naming the file and the line
 def _corrupt(tmp_path, sweep, change):
     path = sph.write_results(tmp_path / "out.txt", sweep)
     data = change(path.read_bytes())
