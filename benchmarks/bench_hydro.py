@@ -5,7 +5,7 @@ Prints four tables:
 1. the default Sod run (n_left = 400, 450 particles, to t = 0.2): median wall and CPU time of
    repeated runs, steps, microseconds per particle-step;
 2. the cost of one step at N = 22,500 and 112,500 particles (n_left = 20,000 and 100,000: the
-   difference of a run of about 12 Courant steps and one of about 4, per step, so that the
+   difference of a run of about 24 Courant steps and one of about 4, per step, so that the
    first density solve of the set-up is left out and shown apart) in units of one fixed-h
    density pass of the same particles (``sph_lib.density`` at h = 1.2 times the mean
    spacing), measured in the same process;
@@ -57,7 +57,7 @@ def default_run(repeats: int) -> None:
 def step_cost(repeats: int) -> None:
     print()
     print("One step in fixed-h density passes of the same particles (median of repeats):")
-    print("  (a step: the difference of a run of about 12 Courant steps and one of about 4, per")
+    print("  (a step: the difference of a run of about 24 Courant steps and one of about 4, per")
     print("  step, so the set-up's first density solve is left out; it is shown apart)")
     print(
         f"{'N':>9} {'steps':>6} {'s/step':>9} {'CPU s/step':>11} {'density s':>10} "
@@ -68,7 +68,7 @@ def step_cost(repeats: int) -> None:
         courant_step = 0.3 * 1.2 * dx / math.sqrt(1.4)
         runs = [
             _median_time(lambda n=n_left, t=t_end: run_shock_tube(*SOD, n_left=n, t_end=t), repeats)
-            for t_end in (4 * courant_step, 12 * courant_step)
+            for t_end in (4 * courant_step, 24 * courant_step)
         ]
         (wall_a, cpu_a, run_a), (wall_b, cpu_b, run_b) = runs
         steps = run_b.steps - run_a.steps

@@ -27,7 +27,15 @@ import numpy as np
 from ..adaptive import _safeguarded_step
 from ..kernels import Kernel
 
-__all__ = ["H_TOLERANCE", "MARGIN", "MAX_ITERATIONS", "Pairs", "pair_list", "solve_density"]
+__all__ = [
+    "HEADROOM",
+    "H_TOLERANCE",
+    "MARGIN",
+    "MAX_ITERATIONS",
+    "Pairs",
+    "pair_list",
+    "solve_density",
+]
 
 MARGIN = 1.25
 """Pairs are searched to 1.25 x the support so h may grow before a rebuild."""
@@ -37,6 +45,10 @@ H_TOLERANCE = 1e-6
 
 MAX_ITERATIONS = 100
 """Iterations of the density before the scheme gives up."""
+
+HEADROOM = 1.05
+"""A list is reused only if it would still hold with every h 5 % larger: the iteration moves
+h, and a list that stops holding after it means the iteration is done again on a new one."""
 
 
 class DensityNotConverged(Exception):
@@ -186,8 +198,9 @@ def solve_density(
     The list of the previous step (``previous``, same order of the particles) is used again
     while it still holds every pair within the support: while each particle's support plus
     twice the largest displacement since the list was built stays below ``MARGIN`` times
-    the support it was built for (a Verlet list, :meth:`Pairs.still_holds`).
-    Pairs beyond the support add exact zeros, so reusing changes no number.
+    the support it was built for (a Verlet list, :meth:`Pairs.still_holds`), with
+    ``HEADROOM`` for the h the iteration is about to find. Pairs beyond the support add
+    exact zeros, so reusing changes no number.
 
     Raises
     ------
@@ -199,7 +212,7 @@ def solve_density(
     n = x.size
     h = h_guess.copy()
     support = kernel.support
-    reuse = previous is not None and previous.still_holds(x, h, support)
+    reuse = previous is not None and previous.still_holds(x, HEADROOM * h, support)
     while True:  # build pairs for h up to MARGIN x h_build; rebuild if h outgrows them
         if reuse:
             pairs = previous.moved_to(x)
