@@ -48,6 +48,8 @@ LESSONS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
 $(STAMP): environment.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --disable-pip-version-check -q -r environment.txt
+	@$(BIN)/python -c 'from sph_lib.loops import compile_all; \
+		print(f"sph_lib: the compiled loops are ready ({compile_all():.1f} s)")'
 	@touch $@
 
 # JupyterLab refuses to run as root (containers, CI) unless told; harmless for other users

@@ -114,26 +114,16 @@ def newton_update(h: Any, rho: Any, drho_dh: Any, *, eta: float, m: Any = 1.0) -
 def _newton_step(
     h: np.ndarray, rho: np.ndarray, drho_dh: np.ndarray, eta: float, m: float | np.ndarray
 ) -> np.ndarray:
-    """:func:`newton_update` on checked input (the solver's inner loop skips the checks)."""
-    return _newton_parts(h, rho, drho_dh, eta, m)[0]
-
-
-def _newton_parts(
-    h: np.ndarray, rho: np.ndarray, drho_dh: np.ndarray, eta: float, m: float | np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The clamped Newton step, f = rho - eta m / h, and the largest step the way f points.
+    """:func:`newton_update` on checked input, of any shapes that broadcast together.
 
     On checked input no step is NaN: eta m / h <= 1e300, so f is finite, and f' is finite or
     +inf (then the step is 0); the clamp keeps every step within [0.8 h, 1.2 h].
     """
-    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
-        target = eta * m / h  # the rho that h stands for
-        f = rho - target
-        slope = drho_dh + target / h
-        lower, upper = 0.8 * h, 1.2 * h
-        towards = np.where(f > 0, lower, upper)  # f' = 0: 20 % the way the sign of f says
-        step = np.where(slope != 0, h - f / slope, towards)
-    return np.minimum(np.maximum(step, lower), upper), f, towards
+    from .loops import newton_steps  # compiled on first use: `import sph_lib` stays light
+
+    h, rho, drho_dh, m = np.broadcast_arrays(h, rho, drho_dh, np.asarray(m, dtype=float))
+    flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (h, rho, drho_dh, m)]
+    return newton_steps(flat[0], flat[1], flat[2], float(eta), flat[3]).reshape(h.shape)
 
 
 def _safeguarded_step(
@@ -146,20 +136,16 @@ def _safeguarded_step(
     high: np.ndarray,
     tolerance: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """One safeguarded Newton step: the new h, the updated bracket [low, high], converged or not."""
-    newton, f, towards = _newton_parts(h, rho, drho_dh, eta, m)
-    # f < 0 means h is too small, f > 0 too large: keep a bracket [low, high] of the root
-    low = np.where(f < 0, np.maximum(low, h), low)
-    high = np.where(f >= 0, np.minimum(high, h), high)
-    # f < 0 at tiny h (self term below eta) and f > 0 at large h, so the sign of f says
-    # which way the root lies: take the Newton step only when it goes that way, else the
-    # largest allowed step that way; once the root is bracketed, bisect if Newton leaves it
-    right_way = np.sign(newton - h) == -np.sign(f)
-    new = np.where(right_way, newton, towards)
-    bracketed = np.isfinite(high) & (low > 0)
-    outside = bracketed & ~((new > low) & (new < high))
-    new = np.where(outside, 0.5 * (low + high), new)
-    return new, low, high, np.abs(new - h) < tolerance * h
+    """One safeguarded Newton step (:mod:`sph_lib.loops`): new h, bracket [low, high], done.
+
+    f < 0 means h is too small, f > 0 too large: the Newton step is taken only when it goes
+    the way the sign of f says, else the largest allowed step that way; once the root is
+    bracketed, a step that leaves the bracket is a bisection.
+    """
+    from .loops import safeguarded_steps
+
+    masses = np.ascontiguousarray(np.broadcast_to(np.asarray(m, dtype=float), h.shape))
+    return safeguarded_steps(h, rho, drho_dh, float(eta), masses, low, high, float(tolerance))
 
 
 def adaptive_smoothing_lengths(

@@ -20,11 +20,12 @@ with numpy, so the cost per particle per step does not depend on N. They are sea
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..adaptive import _safeguarded_step
 from ..kernels import Kernel
 
 __all__ = [
@@ -33,7 +34,6 @@ __all__ = [
     "MARGIN",
     "MAX_ITERATIONS",
     "Pairs",
-    "pair_list",
     "solve_density",
 ]
 
@@ -49,6 +49,12 @@ MAX_ITERATIONS = 100
 HEADROOM = 1.05
 """A list is reused only if it would still hold with every h 5 % larger: the iteration moves
 h, and a list that stops holding after it means the iteration is done again on a new one."""
+
+
+@functools.cache
+def _self_value(shape: Callable[[np.ndarray], np.ndarray]) -> float:
+    """w(0) of a kernel's shape, computed once per shape."""
+    return float(shape(np.zeros(1))[0])
 
 
 class DensityNotConverged(Exception):
@@ -105,81 +111,46 @@ class Pairs:
         largest displacement since. So the list holds while, for every particle a,
         support h_a + 2 max|x - x_build| < ``MARGIN`` support h_a(build).
         """
-        moved = float(np.max(np.abs(x - self.x_build)))
-        slack = float(np.max(support * h - support * MARGIN * self.h_build))
+        moved = float(np.abs(x - self.x_build).max())
+        slack = float((support * h - support * MARGIN * self.h_build).max())
         return slack + 2.0 * moved < 0.0
-
-
-def pair_list(xs: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """All pairs (i < j) of sorted ``xs`` with x_j - x_i < max(reach_i, reach_j).
-
-    Two sweeps over offsets k in sorted order: forward, i finds j = i + k within reach_i;
-    backward, j finds i = j - k within reach_j but beyond reach_i (so no pair comes twice).
-    A particle leaves a sweep at its first offset out of reach, so the work is O(N neighbours).
-    ``reach`` is the search radius (the support times ``MARGIN``), not the support test.
-    """
-    n = xs.size
-    first, second = [], []
-    active = np.arange(n - 1)
-    k = 1
-    while active.size:
-        d = xs[active + k] - xs[active]
-        inside = d < reach[active]
-        active = active[inside]
-        first.append(active)
-        second.append(active + k)
-        k += 1
-        active = active[active + k < n]
-    active = np.arange(1, n)
-    k = 1
-    while active.size:
-        d = xs[active] - xs[active - k]
-        inside = d < reach[active]
-        active = active[inside]
-        new = d[inside] >= reach[active - k]
-        first.append(active[new] - k)
-        second.append(active[new])
-        k += 1
-        active = active[active - k >= 0]
-    return np.concatenate(first), np.concatenate(second)
 
 
 def build_pairs(x: np.ndarray, h: np.ndarray, kernel: Kernel, boundary) -> Pairs:
     """The pairs within ``MARGIN`` times the support of either end, ghosts included."""
+    from ..loops import pair_arrays, pair_list  # compiled on first use
+
     n = x.size
     xe, labels, parent, sign_v = boundary.extend(x, kernel.support * MARGIN * float(h.max()))
     reach = kernel.support * MARGIN * h[parent[labels]]
     si, sj = pair_list(xe, reach)
-    i, j = labels[si], labels[sj]
-    keep = (i < n) | (j < n)  # no ghost-ghost pairs
-    i, j, si, sj = i[keep], j[keep], si[keep], sj[keep]
-    dx = xe[si] - xe[sj]
-    shift = xe - sign_v[labels] * x[parent[labels]]
-    real_i_mask, real_j_mask = i < n, j < n
-    gather = np.concatenate([np.flatnonzero(real_i_mask), np.flatnonzero(real_j_mask)])
+    i, j, si, sj, dx, r, pi, pj, sign_i, sign_j, ti, tj, real_i, real_j, gather, targets = (
+        pair_arrays(si, sj, xe, labels, parent, sign_v, n)
+    )
+    ext_parent, ext_sign = parent[labels], sign_v[labels]
     return Pairs(
         i=i,
         j=j,
         dx=dx,
-        r=np.abs(dx),
-        pi=parent[i],
-        pj=parent[j],
-        sign_i=sign_v[i],
-        sign_j=sign_v[j],
+        r=r,
+        pi=pi,
+        pj=pj,
+        sign_i=sign_i,
+        sign_j=sign_j,
         n=n,
         si=si,
         sj=sj,
-        ext_parent=parent[labels],
-        ext_sign=sign_v[labels],
-        ext_shift=shift,
+        ext_parent=ext_parent,
+        ext_sign=ext_sign,
+        ext_shift=xe - ext_sign * x[ext_parent],
         x_build=x.copy(),
         h_build=h.copy(),
-        ti=np.where(real_i_mask, i, 0),
-        tj=np.where(real_j_mask, j, 0),
-        real_i=real_i_mask.astype(float),
-        real_j=real_j_mask.astype(float),
+        ti=ti,
+        tj=tj,
+        real_i=real_i,
+        real_j=real_j,
         gather=gather,
-        gather_targets=np.concatenate([i[real_i_mask], j[real_j_mask]]),
+        gather_targets=targets,
     )
 
 
@@ -207,8 +178,10 @@ def solve_density(
     DensityNotConverged
         If some h has not converged in ``MAX_ITERATIONS`` iterations.
     """
+    from ..loops import density_iteration  # compiled on first use
+
     sigma = kernel.normalisation(1)
-    w0 = float(kernel.shape(np.zeros(1))[0])
+    w0 = _self_value(kernel.shape)
     n = x.size
     h = h_guess.copy()
     support = kernel.support
@@ -222,28 +195,33 @@ def solve_density(
         # density iteration on the fixed pair list (gather: each particle with its own h);
         # after each pass only the pairs of the particles not yet converged are summed again
         targets, distances = pairs.gather_targets, pairs.r[pairs.gather]
+        q = distances / h[targets]
         active = np.ones(n, dtype=bool)
         rho, drho_dh = np.empty(n), np.empty(n)
         low, high = np.zeros(n), np.full(n, np.inf)
         for _ in range(MAX_ITERATIONS):
-            q = distances / h[targets]
-            w = kernel.shape(q)
-            slope = w + q * kernel.shape_derivative(q)
-            idx = np.flatnonzero(active)
-            h_a = h[idx]
-            rho_a = m * sigma / h_a * (w0 + np.bincount(targets, w, n)[idx])
-            drho_dh_a = -m * sigma / h_a**2 * (w0 + np.bincount(targets, slope, n)[idx])
-            rho[idx], drho_dh[idx] = rho_a, drho_dh_a
-            new, low[idx], high[idx], done = _safeguarded_step(
-                h_a, rho_a, drho_dh_a, eta, m, low[idx], high[idx], tolerance
+            # numpy evaluates the kernel (any kernel); the sums and the Newton step are one
+            # compiled pass (sph_lib.loops), which drops the particles that converged
+            targets, distances, q, remaining = density_iteration(
+                targets,
+                distances,
+                q,
+                kernel.shape(q),
+                kernel.shape_derivative(q),
+                active,
+                h,
+                rho,
+                drho_dh,
+                low,
+                high,
+                m,
+                sigma,
+                w0,
+                eta,
+                tolerance,
             )
-            if done.all():
+            if remaining == 0:
                 break
-            going = ~done
-            h[idx[going]] = new[going]
-            active[idx[done]] = False
-            keep = active[targets]
-            targets, distances = targets[keep], distances[keep]
         else:
             raise DensityNotConverged(
                 f"the density iteration did not converge for {int(active.sum())} particle(s) "
@@ -254,7 +232,7 @@ def solve_density(
                 break
             reuse = False
             h = h_guess.copy()
-        elif np.all(h <= MARGIN * h_build):
+        elif (h <= MARGIN * h_build).all():
             break
     omega = 1.0 + h / rho * drho_dh
     return rho, h, omega, pairs

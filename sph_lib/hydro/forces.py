@@ -46,8 +46,7 @@ class PairForces:
     dvdt: np.ndarray
     dudt: np.ndarray
     approaching: np.ndarray  # min(0, v_ab . r_ab-hat) per pair
-    ci: np.ndarray
-    cj: np.ndarray
+    vsig: np.ndarray  # max(c_a, c_b) + 2 |approaching| per pair, for the Courant step
 
 
 def pair_forces(
@@ -66,40 +65,41 @@ def pair_forces(
     alpha_u: float,
 ) -> PairForces:
     """Pressure, viscosity and (with ``u``) the thermal energy equation and conductivity."""
-    n = pairs.n
+    from ..loops import pair_forces_loop  # compiled on first use
+
     sigma = kernel.normalisation(1)
     pi, pj, r = pairs.pi, pairs.pj, pairs.r
-    real_i, real_j, ti, tj = pairs.real_i, pairs.real_j, pairs.ti, pairs.tj
-    unit = np.sign(pairs.dx)
-    hi, hj = h[pi], h[pj]
-    fi = sigma / hi**2 * kernel.shape_derivative(r / hi)  # dW/dr with h_i, <= 0
-    fj = sigma / hj**2 * kernel.shape_derivative(r / hj)
-    vi, vj = v[pi] * pairs.sign_i, v[pj] * pairs.sign_j
-    vr = (vi - vj) * unit  # v_ij . r_ij-hat
-    approaching = np.minimum(vr, 0.0)
-    speed = np.abs(vr)
-    ci, cj = c[pi], c[pj]
-    rhoi, rhoj = rho[pi], rho[pj]
-    omegai, omegaj = omega[pi], omega[pj]
-    pressure_i, pressure_j = p[pi], p[pj]
-    qi = -0.5 * rhoi * (alpha * ci + beta * speed) * approaching
-    qj = -0.5 * rhoj * (alpha * cj + beta * speed) * approaching
-    gi = fi / (omegai * rhoi**2)
-    gj = fj / (omegaj * rhoj**2)
-    stress_i, stress_j = pressure_i + qi, pressure_j + qj  # P + q at either end
-    force = m * (stress_i * gi + stress_j * gj) * unit
-    dvdt = np.bincount(ti, -force * real_i, n) + np.bincount(tj, force * real_j, n)
-    if u is None:
-        return PairForces(dvdt=dvdt, dudt=np.zeros(n), approaching=approaching, ci=ci, cj=cj)
-    work_i = m * stress_i * gi * vr
-    work_j = m * stress_j * gj * vr
-    dudt = np.bincount(ti, work_i * real_i, n) + np.bincount(tj, work_j * real_j, n)
-    if alpha_u > 0:
-        vsig_u = np.sqrt(np.abs(pressure_i - pressure_j) / (0.5 * (rhoi + rhoj)))
-        bracket = 0.5 * (fi / (omegai * rhoi) + fj / (omegaj * rhoj))
-        heat = m * alpha_u * vsig_u * (u[pi] - u[pj]) * bracket
-        dudt += np.bincount(ti, heat * real_i, n) - np.bincount(tj, heat * real_j, n)
-    return PairForces(dvdt=dvdt, dudt=dudt, approaching=approaching, ci=ci, cj=cj)
+    # numpy evaluates the kernel (any kernel); the rest is one compiled pass over the pairs
+    both = kernel.shape_derivative(np.concatenate([r / h[pi], r / h[pj]]))  # one call
+    dw_i, dw_j = both[: r.size], both[r.size :]
+    thermal = u is not None
+    dvdt, dudt, approaching, vsig = pair_forces_loop(
+        pi,
+        pj,
+        pairs.ti,
+        pairs.tj,
+        pairs.real_i,
+        pairs.real_j,
+        pairs.dx,
+        pairs.sign_i,
+        pairs.sign_j,
+        dw_i,
+        dw_j,
+        h,
+        v,
+        u if thermal else v,
+        rho,
+        omega,
+        p,
+        c,
+        float(m),
+        float(sigma),
+        float(alpha),
+        float(beta),
+        float(alpha_u),
+        thermal,
+    )
+    return PairForces(dvdt=dvdt, dudt=dudt, approaching=approaching, vsig=vsig)
 
 
 def gravity_acceleration(x: np.ndarray, m: float, G: float, boundary) -> np.ndarray:

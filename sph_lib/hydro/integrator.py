@@ -246,9 +246,7 @@ def derivatives(
         gravity = gravity_acceleration(x, m, scheme.G, boundary)
         dvdt = dvdt + gravity
     scale = max(abs(boundary.a), abs(boundary.b))
-    dt_courant = pairs_courant_step(
-        pairs, scale, h, c, forces.ci, forces.cj, forces.approaching, kernel, scheme.courant
-    )
+    dt_courant = pairs_courant_step(pairs, scale, h, c, forces.vsig, kernel, scheme.courant)
     return SPHState(
         rho=rho,
         h=h,
@@ -303,10 +301,10 @@ def _energies(
 ) -> tuple[float, float]:
     """(total, kinetic) energy of a configuration."""
     if scheme.eos.evolves_u:  # kept as one sum: the shock tube's numbers do not change
-        total = m * np.sum(0.5 * v * v + u)
-        kinetic = m * float(np.sum(0.5 * v * v))
+        total = m * (0.5 * v * v + u).sum()
+        kinetic = m * float((0.5 * v * v).sum())
     else:
-        kinetic = m * float(np.sum(0.5 * v * v))
+        kinetic = m * float((0.5 * v * v).sum())
         total = (
             kinetic if _is_dust(scheme) else kinetic + scheme.eos.thermal_energy(m, state.rho, None)
         )
@@ -419,7 +417,7 @@ def _evolve(
         v_pred = v_half + 0.5 * dt * dvdt_old
         if evolves_u:
             u_pred = u_half + 0.5 * dt * dudt_old
-            if not (np.all(np.isfinite(u_pred)) and np.all(u_pred > 0)):
+            if not (np.isfinite(u_pred).all() and (u_pred > 0).all()):
                 raise fail("thermal energy went non-positive or non-finite; lower courant", step, t)
         else:
             u_pred = None
@@ -431,8 +429,8 @@ def _evolve(
         if evolves_u:
             u = u_half + 0.5 * dt * state.dudt
         t = target if landed else t + dt
-        finite = np.all(np.isfinite(v)) and (
-            not evolves_u or (np.all(np.isfinite(u)) and np.all(u > 0))
+        finite = np.isfinite(v).all() and (
+            not evolves_u or (np.isfinite(u).all() and (u > 0).all())
         )
         if not finite:
             raise fail("the state went non-finite or u <= 0; lower courant", step, t)
@@ -440,8 +438,8 @@ def _evolve(
         total, kinetic = _energies(x, v, u, m, state, scheme)
         energy.append(total)
         kinetics.append(kinetic)
-        momentum.append(m * np.sum(v))
-        absolute.append(m * float(np.sum(np.abs(v))))
+        momentum.append(m * v.sum())
+        absolute.append(m * float(np.abs(v).sum()))
         measure()
         if landed and pending:
             while pending and pending[0] <= t:

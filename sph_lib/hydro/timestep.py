@@ -16,7 +16,7 @@ import numpy as np
 
 from ..kernels import Kernel, get_kernel
 from ..neighbours import support_reach, within_support
-from .density import Pairs, pair_list
+from .density import Pairs
 
 __all__ = ["FORCE_FACTOR", "courant_time_step", "force_time_step"]
 
@@ -34,12 +34,16 @@ def _courant_step(
     vsig_pair: np.ndarray,
     courant: float,
 ) -> float:
-    """C min_a h_a / v_sig,a with v_sig,a the largest of c_a and its pairs' signal speeds."""
-    vsig = c.copy()
-    np.maximum.at(vsig, targets_i, vsig_pair[inside_i])
-    np.maximum.at(vsig, targets_j, vsig_pair[inside_j])
+    """C min_a h_a / v_sig,a with v_sig,a the largest of c_a and its pairs' signal speeds.
+
+    ``targets_i``, ``targets_j`` are the pairs' ends; only those ``inside_i``, ``inside_j``
+    (real, and within the support of their own h) count.
+    """
+    from ..loops import signal_speeds  # compiled on first use
+
+    vsig = signal_speeds(c, targets_i, targets_j, inside_i, inside_j, vsig_pair)
     with np.errstate(divide="ignore"):  # vsig = 0: no Courant limit (dust at rest)
-        return courant * float(np.min(h / vsig))
+        return courant * float((h / vsig).min())
 
 
 def pairs_courant_step(
@@ -47,9 +51,7 @@ def pairs_courant_step(
     x_scale: float,
     h: np.ndarray,
     c: np.ndarray,
-    ci: np.ndarray,
-    cj: np.ndarray,
-    approaching: np.ndarray,
+    vsig_pair: np.ndarray,
     kernel: Kernel,
     courant: float,
 ) -> float:
@@ -59,22 +61,13 @@ def pairs_courant_step(
     hi, hj = h[pairs.pi], h[pairs.pj]
     inside_i = (i < n) & within_support(pairs.r, support_reach(hi, kernel, x_scale))
     inside_j = (j < n) & within_support(pairs.r, support_reach(hj, kernel, x_scale))
-    return _courant_step(
-        c,
-        h,
-        i[inside_i],
-        j[inside_j],
-        inside_i,
-        inside_j,
-        np.maximum(ci, cj) + 2.0 * np.abs(approaching),
-        courant,
-    )
+    return _courant_step(c, h, i, j, inside_i, inside_j, vsig_pair, courant)
 
 
 def force_time_step(h: np.ndarray, dvdt: np.ndarray) -> float:
     """:math:`0.25 \\min_a \\sqrt{h_a / |a_a|}` (inf when no particle accelerates)."""
     with np.errstate(divide="ignore"):
-        return FORCE_FACTOR * float(np.min(np.sqrt(h / np.abs(dvdt))))
+        return FORCE_FACTOR * float(np.sqrt(h / np.abs(dvdt)).min())
 
 
 def courant_time_step(
@@ -104,10 +97,12 @@ def courant_time_step(
     x, v, c, h = (np.asarray(a, dtype=float) for a in (x, v, c, h))
     kernel = get_kernel(kernel)
     scale = float(np.max(np.abs(x)))
+    from ..loops import pair_list
+
     i, j = pair_list(x, support_reach(h, kernel, scale))
     r = x[j] - x[i]
     vr = (v[i] - v[j]) * np.sign(x[i] - x[j])
     vsig_pair = np.maximum(c[i], c[j]) + 2.0 * np.abs(np.minimum(vr, 0.0))
     inside_i = within_support(r, support_reach(h[i], kernel, scale))
     inside_j = within_support(r, support_reach(h[j], kernel, scale))
-    return _courant_step(c, h, i[inside_i], j[inside_j], inside_i, inside_j, vsig_pair, courant)
+    return _courant_step(c, h, i, j, inside_i, inside_j, vsig_pair, courant)
