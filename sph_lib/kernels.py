@@ -154,7 +154,12 @@ def _m4_shape_derivative(q: np.ndarray) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     outer = np.maximum(2.0 - q, 0.0)
     inner = np.maximum(1.0 - q, 0.0)
-    return -0.75 * outer * outer + 3.0 * inner * inner
+    slope = -0.75 * outer  # in place from here on, as in _m4_shape
+    slope *= outer
+    inner_part = 3.0 * inner
+    inner_part *= inner
+    slope += inner_part
+    return slope
 
 
 M4 = Kernel(

@@ -10,11 +10,14 @@ so the numbers are bit for bit those of the vectorised formulas in those modules
 (``tests/test_loops.py`` checks them against the formulas written in numpy).
 
 They are compiled on first use and cached next to this file (or in the user's cache when it
-is not writable), so a fresh process loads them in a fraction of a second. They take checked
+is not writable), so a fresh process loads them in a fraction of a second (``make`` compiles
+them once when it installs the environment: :func:`compile_all`). They take checked
 float64 and int64 arrays only: the public functions check their input first.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit
@@ -30,11 +33,23 @@ __all__ = [
     "signal_speeds",
 ]
 
-_JIT = {"cache": True, "error_model": "numpy", "nogil": True}
-"""numpy's floating-point rules (inf and nan, no ZeroDivisionError), cached compiled code."""
+_OPTIONS = {"error_model": "numpy", "nogil": True}
+"""numpy's floating-point rules: inf and nan, never a ZeroDivisionError."""
 
 
-@njit(**_JIT)
+def _compiled(function: Callable) -> Callable:
+    """``numba.njit``, cached on disk where numba finds a writable place, else per process.
+
+    numba caches next to this file, or in the user's cache folder when this one is not
+    writable; a user with neither (no home folder) gets the loops compiled in each process.
+    """
+    try:
+        return njit(cache=True, **_OPTIONS)(function)
+    except RuntimeError:  # "cannot cache function ...: no locator available"
+        return njit(cache=False, **_OPTIONS)(function)
+
+
+@_compiled
 def _sign(a: float) -> float:
     """np.sign: 1.0, -1.0, or a itself for 0.0, -0.0 and nan."""
     if a > 0.0:
@@ -44,7 +59,7 @@ def _sign(a: float) -> float:
     return a
 
 
-@njit(**_JIT)
+@_compiled
 def _newton(h: float, rho: float, drho_dh: float, eta: float, m: float) -> tuple:
     """One Newton step for h_a = eta m / rho_a, clamped to [0.8 h, 1.2 h].
 
@@ -65,7 +80,7 @@ def _newton(h: float, rho: float, drho_dh: float, eta: float, m: float) -> tuple
     return step, f, towards
 
 
-@njit(**_JIT)
+@_compiled
 def _safeguarded(
     h: float, rho: float, drho_dh: float, eta: float, m: float, low: float, high: float, tol: float
 ) -> tuple:
@@ -86,7 +101,7 @@ def _safeguarded(
     return new, low, high, abs(new - h) < tol * h
 
 
-@njit(**_JIT)
+@_compiled
 def newton_steps(
     h: np.ndarray, rho: np.ndarray, drho_dh: np.ndarray, eta: float, m: np.ndarray
 ) -> np.ndarray:
@@ -97,7 +112,7 @@ def newton_steps(
     return out
 
 
-@njit(**_JIT)
+@_compiled
 def safeguarded_steps(
     h: np.ndarray,
     rho: np.ndarray,
@@ -119,7 +134,7 @@ def safeguarded_steps(
     return new, low_out, high_out, done
 
 
-@njit(**_JIT)
+@_compiled
 def density_iteration(
     targets: np.ndarray,
     distances: np.ndarray,
@@ -191,7 +206,7 @@ def density_iteration(
     return new_targets, new_distances, new_q, remaining
 
 
-@njit(**_JIT)
+@_compiled
 def pair_forces_loop(
     pi: np.ndarray,
     pj: np.ndarray,
@@ -271,7 +286,7 @@ def pair_forces_loop(
     return dvdt, dudt, approaching, vsig
 
 
-@njit(**_JIT)
+@_compiled
 def pair_list(xs: np.ndarray, reach: np.ndarray) -> tuple:
     """All pairs (i < j) of sorted ``xs`` with x_j - x_i < max(reach_i, reach_j).
 
@@ -327,7 +342,7 @@ def pair_list(xs: np.ndarray, reach: np.ndarray) -> tuple:
     return first, second
 
 
-@njit(**_JIT)
+@_compiled
 def signal_speeds(
     c: np.ndarray,
     targets_i: np.ndarray,
@@ -348,7 +363,7 @@ def signal_speeds(
     return vsig
 
 
-@njit(**_JIT)
+@_compiled
 def pair_arrays(
     si: np.ndarray,
     sj: np.ndarray,

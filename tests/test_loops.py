@@ -250,3 +250,20 @@ def test_a_shock_tube_run_is_unchanged_by_the_loops():
     assert run.energy_error == 4.8001071746093445e-06
     assert float(run.rho.sum()) == 338.7220381114814
     assert float(run.x[100]) == -0.374375
+
+
+def test_without_a_writable_cache_the_loops_are_compiled_per_process(monkeypatch):
+    """numba refuses cache=True when it finds no writable folder (a user without a home)."""
+    calls = []
+    real = loops.njit
+
+    def njit(**options):
+        calls.append(options["cache"])
+        if options["cache"]:
+            raise RuntimeError("cannot cache function 'f': no locator available for file 'x'")
+        return real(**options)
+
+    monkeypatch.setattr(loops, "njit", njit)
+    twice = loops._compiled(lambda a: 2.0 * a)
+    assert calls == [True, False]
+    assert twice(1.5) == 3.0
