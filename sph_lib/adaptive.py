@@ -123,7 +123,8 @@ def _newton_step(
 
     h, rho, drho_dh, m = np.broadcast_arrays(h, rho, drho_dh, np.asarray(m, dtype=float))
     flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (h, rho, drho_dh, m)]
-    return newton_steps(flat[0], flat[1], flat[2], float(eta), flat[3]).reshape(h.shape)
+    steps = newton_steps(flat[0], flat[1], flat[2], float(eta), flat[3]).reshape(h.shape)
+    return steps[()] if steps.ndim == 0 else steps  # a number for numbers, as numpy gives
 
 
 def _safeguarded_step(

@@ -176,6 +176,7 @@ def test_newton_update_broadcasts_and_is_the_numpy_formula():
     got = sph.newton_update(h, rho, drho_dh, eta=1.2, m=0.7)
     assert got.shape == (3, 40)
     assert np.array_equal(got, newton_reference(h, rho, drho_dh, 1.2, 0.7))
+    assert type(sph.newton_update(0.1, 10.0, -50.0, eta=1.2)) is np.float64
     assert np.array_equal(
         sph.newton_update(0.1, 10.0, -50.0, eta=1.2),
         newton_reference(np.float64(0.1), 10.0, -50.0, 1.2, 1.0),
