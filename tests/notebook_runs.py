@@ -19,8 +19,10 @@ the ``pythonpath``), so ``python -m pytest notebooks/04_density.ipynb`` uses it 
   that raises, a changed output, a missing or an unexpected one fails its item.
 * **The student edition**, written once by ``python -m sph_lib.course.editions``; its
   exercises (:func:`exercise_slice`: answer stubs, checks, the cells using the answers and
-  what they read) executed in the same pool (fixture ``executed_student_edition``). Every
-  other cell is the instructor's, unchanged (``tests/test_editions.py``), and reads no answer.
+  what they read) executed in the same pool (fixture ``executed_student_edition``), all in
+  one kernel, one after another, with the namespace reset between them (``%reset -f``): a
+  kernel's start costs more than most of them. Every other cell is the instructor's,
+  unchanged (``tests/test_editions.py``), and reads no answer.
 * **Markers.** ``notebook`` is put on every item that reads a run (the nbval items and the
   tests using ``notebook_runs``, ``executed_lessons`` or ``executed_student_edition``);
   ``browser``, ``nbgrader`` and ``hub`` are set by their modules (``pytestmark``). All are
@@ -223,6 +225,23 @@ def write_exercise_slices(student: Path, target: Path) -> list[Path]:
     return written
 
 
+RESET = "import matplotlib.pyplot as _plt\n_plt.close('all')\n%reset -f"
+"""The cell between two notebooks run in one kernel: figures closed, every name unbound."""
+
+
+class _Part:
+    """One notebook's result of a run of several (:meth:`NotebookRuns.submit_together`)."""
+
+    def __init__(self, together: Future, path: Path) -> None:
+        self._together, self._path = together, path
+
+    def result(self) -> nbformat.NotebookNode:
+        return self._together.result()[self._path]
+
+    def cancel(self) -> bool:
+        return self._together.cancel()
+
+
 class NotebookRuns:
     """Executes each notebook once, ``jobs`` at a time, and hands out the executed notebook.
 
@@ -242,7 +261,8 @@ class NotebookRuns:
         self._lock = threading.Lock()
         self._student: tuple[Path, subprocess.CompletedProcess] | None = None
         self.seconds: dict[Path, float] = {}
-        self.executions = 0
+        self.executions = 0  # kernels started
+        self.notebooks = 0  # notebooks executed in them
         self._numbers = itertools.count(1)
 
     def executed_path(self, path: Path) -> Path:
@@ -262,20 +282,11 @@ class NotebookRuns:
                 self._futures[path] = self._pool.submit(self._run, path)
 
     def _run(self, path: Path) -> nbformat.NotebookNode:
-        from sph_lib.course.reports import report_client
-
         start = time.perf_counter()
         self.executions += 1
-        number = next(self._numbers)  # names this run's kernel sockets (atomic: no lock)
+        self.notebooks += 1
         notebook = nbformat.read(path, as_version=4)
-        client = report_client(notebook, path.parent, allow_errors=True)
-        # the kernel talks over Unix sockets of its own: with many processes starting kernels
-        # at once (the two sessions of make test, a hub's servers), TCP ports picked free can
-        # be taken before the kernel binds them, and the kernel dies at start-up
-        sockets = self.cache / "kernels" / f"k{number}"
-        sockets.parent.mkdir(parents=True, exist_ok=True)
-        client.config.KernelManager.transport = "ipc"
-        client.config.KernelManager.ip = str(sockets)
+        client = self._client(notebook, path.parent)
         self._clients[path] = client
         try:
             client.execute(stderr=subprocess.DEVNULL)
@@ -286,6 +297,68 @@ class NotebookRuns:
         nbformat.write(notebook, target)
         self.seconds[path] = time.perf_counter() - start
         return notebook
+
+    def submit_together(self, paths: Iterable[Path]) -> None:
+        """Queue notebooks to run one after another in one kernel, as one job.
+
+        Each starts with the kernel's namespace reset (``%reset -f``, figures closed), so a
+        notebook sees nothing another one bound, and each gets its own executed copy. For
+        notebooks that are short beside a kernel's start (the student edition's exercises:
+        one kernel for 16, about 1.5 s each saved).
+        """
+        with self._lock:
+            new = [p.resolve() for p in paths if p.resolve() not in self._futures]
+            if new:
+                together = self._pool.submit(self._run_together, new)
+                for path in new:
+                    self._futures[path] = _Part(together, path)
+
+    def _client(self, notebook: nbformat.NotebookNode, folder: Path):
+        from sph_lib.course.reports import report_client
+
+        number = next(self._numbers)  # names this run's kernel sockets (atomic: no lock)
+        client = report_client(notebook, folder, allow_errors=True)
+        # the kernel talks over Unix sockets of its own: with many processes starting kernels
+        # at once (the two sessions of make test, a hub's servers), TCP ports picked free can
+        # be taken before the kernel binds them, and the kernel dies at start-up
+        sockets = self.cache / "kernels" / f"k{number}"
+        sockets.parent.mkdir(parents=True, exist_ok=True)
+        client.config.KernelManager.transport = "ipc"
+        client.config.KernelManager.ip = str(sockets)
+        return client
+
+    def _run_together(self, paths: list[Path]) -> dict[Path, nbformat.NotebookNode]:
+        start = time.perf_counter()
+        self.executions += 1
+        self.notebooks += len(paths)
+        combined = nbformat.v4.new_notebook()
+        parts = []
+        for path in paths:
+            notebook = nbformat.read(path, as_version=4)
+            combined.cells.append(nbformat.v4.new_code_cell(RESET))
+            parts.append((path, notebook, len(combined.cells)))
+            combined.cells.extend(notebook.cells)  # the same cells: executed in place
+        combined.metadata = copy.deepcopy(parts[0][1].metadata)
+        client = self._client(combined, paths[0].parent)
+        self._clients[paths[0]] = client
+        try:
+            client.execute(stderr=subprocess.DEVNULL)
+        finally:
+            self._clients.pop(paths[0], None)
+        for cell in combined.cells:
+            if cell.source == RESET:
+                errors = [o for o in cell.outputs if o.output_type == "error"]
+                assert not errors, f"the reset between notebooks failed: {errors[0].evalue}"
+        results = {}
+        for path, notebook, _ in parts:
+            target = self.executed_path(path)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            nbformat.write(notebook, target)
+            results[path] = notebook
+        self.seconds[paths[0].parent / f"{len(paths)} notebooks in one kernel"] = (
+            time.perf_counter() - start
+        )
+        return results
 
     def result(self, path: Path) -> nbformat.NotebookNode:
         """The executed notebook (queued now if it was not), once its run is done.
@@ -484,13 +557,13 @@ def pytest_runtestloop(session):
         return
     runs = session.config.stash[RUNS_KEY]
     fixtures = {name for item in session.items for name in getattr(item, "fixturenames", ())}
+    if "executed_student_edition" in fixtures:  # first: one job, the longest
+        _, result = runs.student_edition()
+        if result.returncode == 0:
+            runs.submit_together(sorted((runs.cache / "student-exercises").glob(NOTEBOOK_GLOB)))
     if "executed_lessons" in fixtures:
         runs.submit(lessons())
     runs.submit(item.parent.path for item in session.items if isinstance(item, ExecutedCell))
-    if "executed_student_edition" in fixtures:
-        _, result = runs.student_edition()
-        if result.returncode == 0:
-            runs.submit(sorted((runs.cache / "student-exercises").glob(NOTEBOOK_GLOB)))
 
 
 def pytest_terminal_summary(terminalreporter, config):
@@ -499,7 +572,7 @@ def pytest_terminal_summary(terminalreporter, config):
         total = sum(runs.seconds.values())
         slowest = max(runs.seconds, key=runs.seconds.get)
         terminalreporter.write_line(
-            f"notebook runs: {runs.executions} run(s) of {len(runs.seconds)} notebook(s), "
+            f"notebook runs: {runs.notebooks} notebook(s) in {runs.executions} kernel(s), "
             f"{total:.0f} s in all (slowest {slowest.name}, "
             f"{runs.seconds[slowest]:.0f} s), {config.getoption('notebook_jobs')} at a time"
         )
@@ -530,7 +603,8 @@ def student_edition(request) -> tuple[Path, subprocess.CompletedProcess]:
 
 @pytest.fixture(scope="session")
 def executed_student_edition(notebook_runs, student_edition) -> ExecutedFolder:
-    """Every student notebook's exercises run (a fresh ``python3`` kernel each), by file name.
+    """Every student notebook's exercises run, by file name: all in one ``python3`` kernel,
+    one after another, the namespace reset between them (:meth:`NotebookRuns.submit_together`).
 
     The cells of :func:`exercise_slice`, in order: the answer cells as students get them, the
     checks, the cells that use the answers, and what those read. The rest of each lesson is
@@ -540,5 +614,5 @@ def executed_student_edition(notebook_runs, student_edition) -> ExecutedFolder:
     _, result = student_edition
     assert result.returncode == 0, result.stderr
     paths = sorted((notebook_runs.cache / "student-exercises").glob(NOTEBOOK_GLOB))
-    notebook_runs.submit(paths)
+    notebook_runs.submit_together(paths)
     return ExecutedFolder(notebook_runs, paths)

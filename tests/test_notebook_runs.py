@@ -128,7 +128,7 @@ def test_a_missing_or_an_unexpected_output_fails(session):
 def test_the_session_fails_and_each_notebook_ran_once(session):
     assert session.returncode == 1, session.stdout[-3000:]
     assert outcome(session, "test_reads_the_run") == "PASSED"
-    assert "notebook runs: 4 run(s) of 4 notebook(s)" in session.stdout
+    assert "notebook runs: 4 notebook(s) in 4 kernel(s)" in session.stdout
     assert "4 failed, 8 passed" in session.stdout
 
 
@@ -160,3 +160,24 @@ def test_the_exercise_slice_keeps_answers_checks_their_users_and_what_they_read(
     needed, answers = exercise_slice(notebook)
     assert answers == {"f"}
     assert needed == [0, 1, 2, 3, 4, 5, 7, 8, 10]  # f's own y and z are not the notebook's
+
+
+def test_notebooks_run_together_share_a_kernel_but_no_names(tmp_path):
+    """The student edition's exercises run in one kernel: the namespace is reset between them."""
+    from notebook_runs import NotebookRuns
+
+    write(tmp_path / "01_a.ipynb", saved("x = 1\nimport os\nprint(os.getpid())"))
+    write(tmp_path / "02_b.ipynb", saved("print(x)"), saved("import os\nprint(os.getpid())"))
+    runs = NotebookRuns(tmp_path / "cache", jobs=1)
+    try:
+        paths = [tmp_path / "01_a.ipynb", tmp_path / "02_b.ipynb"]
+        runs.submit_together(paths)
+        first, second = (runs.result(p) for p in paths)
+    finally:
+        runs.close()
+    assert (runs.executions, runs.notebooks) == (1, 2)
+    assert [c.source for c in second.cells] == ["print(x)", "import os\nprint(os.getpid())"]
+    [error] = second.cells[0].outputs
+    assert (error.output_type, error.ename) == ("error", "NameError")
+    assert first.cells[0].outputs[0].text == second.cells[1].outputs[0].text  # one process
+    assert any((tmp_path / "cache" / "executed").rglob("02_b.ipynb"))
