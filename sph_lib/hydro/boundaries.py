@@ -16,6 +16,7 @@ the particles, ghosts of the right end), so no sort is needed.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,14 +53,8 @@ class Walls:
         n = x.size
         kl = int(np.searchsorted(x, self.a + reach, side="left"))  # x < a + reach
         kr = n - int(np.searchsorted(x, self.b - reach, side="right"))  # x > b - reach
-        left = np.arange(kl)[::-1]
-        right = np.arange(n - kr, n)[::-1]
+        left, right, labels, parent, sign_v = _mirror_labels(n, kl, kr)
         xe = np.concatenate([2 * self.a - x[left], x, 2 * self.b - x[right]])
-        labels = np.concatenate(
-            [n + np.arange(kl)[::-1], np.arange(n), n + kl + np.arange(kr)[::-1]]
-        )
-        parent = np.concatenate([np.arange(n), np.arange(kl), np.arange(n - kr, n)])
-        sign_v = np.concatenate([np.ones(n), -np.ones(kl + kr)])
         return xe, labels, parent, sign_v
 
     def wrap(self, x: np.ndarray) -> np.ndarray:
@@ -96,10 +91,7 @@ class Periodic:
         kl = int(np.searchsorted(x, self.a + reach, side="left"))  # copied beyond b
         kr = n - int(np.searchsorted(x, self.b - reach, side="right"))  # copied before a
         xe = np.concatenate([x[n - kr :] - length, x, x[:kl] + length])
-        labels = np.concatenate([n + kl + np.arange(kr), np.arange(n), n + np.arange(kl)])
-        parent = np.concatenate([np.arange(n), np.arange(kl), np.arange(n - kr, n)])
-        sign_v = np.ones(n + kl + kr)
-        return xe, labels, parent, sign_v
+        return (xe, *_periodic_labels(n, kl, kr))
 
     def wrap(self, x: np.ndarray) -> np.ndarray:
         """Positions brought back into [a, b)."""
@@ -107,6 +99,36 @@ class Periodic:
         out = np.where(x >= self.b, x - length, x)
         out = np.where(out < self.a, out + length, out)
         return out
+
+
+@functools.lru_cache(maxsize=16)
+def _mirror_labels(n: int, kl: int, kr: int) -> tuple[np.ndarray, ...]:
+    """The walls' mirrored particles (left, right, nearest the wall first), and the labels,
+    parents and velocity signs of the extended list: the same while n, kl and kr are.
+
+    The arrays are shared between calls, so they are read-only.
+    """
+    left = np.arange(kl)[::-1]
+    right = np.arange(n - kr, n)[::-1]
+    labels = np.concatenate([n + np.arange(kl)[::-1], np.arange(n), n + kl + np.arange(kr)[::-1]])
+    parent = np.concatenate([np.arange(n), np.arange(kl), np.arange(n - kr, n)])
+    sign_v = np.concatenate([np.ones(n), -np.ones(kl + kr)])
+    return _read_only(left, right, labels, parent, sign_v)
+
+
+@functools.lru_cache(maxsize=16)
+def _periodic_labels(n: int, kl: int, kr: int) -> tuple[np.ndarray, ...]:
+    """As :func:`_mirror_labels`, for the periodic box's shifted copies."""
+    labels = np.concatenate([n + kl + np.arange(kr), np.arange(n), n + np.arange(kl)])
+    parent = np.concatenate([np.arange(n), np.arange(kl), np.arange(n - kr, n)])
+    return _read_only(labels, parent, np.ones(n + kl + kr))
+
+
+def _read_only(*arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The arrays, made read-only (a cached array must not be changed by a caller)."""
+    for array in arrays:
+        array.flags.writeable = False
+    return arrays
 
 
 class _SupportTooWide(Exception):

@@ -58,9 +58,9 @@ def pairs_courant_step(
     """The Courant step of the particles from their pair list (module docstring)."""
     n = pairs.n
     i, j = pairs.i, pairs.j
-    hi, hj = h[pairs.pi], h[pairs.pj]
-    inside_i = (i < n) & within_support(pairs.r, support_reach(hi, kernel, x_scale))
-    inside_j = (j < n) & within_support(pairs.r, support_reach(hj, kernel, x_scale))
+    reach = support_reach(h, kernel, x_scale)  # each particle's, as its pairs' ends need it
+    inside_i = (i < n) & within_support(pairs.r, reach[pairs.pi])
+    inside_j = (j < n) & within_support(pairs.r, reach[pairs.pj])
     return _courant_step(c, h, i, j, inside_i, inside_j, vsig_pair, courant)
 
 
