@@ -13,9 +13,11 @@ previous step's h. The grad-h term is
 
 (1D, where :math:`\\partial h/\\partial\\rho = -h/\\rho`).
 
-Pairs are found in sorted order (offsets k = 1, 2, ... with shrinking active sets), vectorised
-with numpy, so the cost per particle per step does not depend on N. They are searched to
-``MARGIN`` times the support so that h may grow before the list is rebuilt.
+Pairs are found in sorted order, each particle walking out by offsets k = 1, 2, ... to its
+first one out of reach (:func:`sph_lib.loops.pair_list`, compiled), so the cost per particle
+per step does not depend on N. They are searched to ``MARGIN`` times the support so that h
+may grow before the list is rebuilt. numpy evaluates the kernel over the gather entries; the
+sums and the Newton step are one compiled pass (:func:`sph_lib.loops.density_iteration`).
 """
 
 from __future__ import annotations
